@@ -1,0 +1,31 @@
+/// <reference types="vitest/config" />
+import react from '@vitejs/plugin-react';
+import path from 'node:path';
+import { defineConfig } from 'vite';
+
+const root = path.resolve(__dirname);
+
+// Served headers: same-origin only. connect-src 'self' is the guarantee that nothing the page loads
+// (the landmarker included) can report anywhere; COOP/COEP enable cross-origin isolation for WASM threads.
+export const securityHeaders = {
+  'Content-Security-Policy':
+    "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; connect-src 'self'; worker-src 'self' blob:; " +
+    "img-src 'self' data: blob:; media-src 'self' blob:; style-src 'self' 'unsafe-inline'; object-src 'none'; base-uri 'self'",
+  'Cross-Origin-Opener-Policy': 'same-origin',
+  'Cross-Origin-Embedder-Policy': 'require-corp',
+};
+
+export default defineConfig({
+  root,
+  publicDir: path.resolve(root, '..', 'public'),
+  plugins: [react()],
+  build: { outDir: path.resolve(root, 'dist'), emptyOutDir: true, target: 'es2022', chunkSizeWarningLimit: 1500 },
+  // The tracker is a classic worker: MediaPipe's loader calls importScripts(), which module workers lack.
+  worker: { format: 'iife' },
+  server: { host: '127.0.0.1', headers: securityHeaders },
+  preview: { host: '127.0.0.1', headers: securityHeaders },
+  test: {
+    include: ['src/**/*.test.ts', 'src/**/*.test.tsx'],
+    environment: 'node',
+  },
+});
