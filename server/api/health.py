@@ -1,0 +1,53 @@
+"""GET /api/health: is the server up, and can it do its job."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Literal
+
+from fastapi import APIRouter, Response
+from pydantic import BaseModel, ConfigDict
+from pydantic.alias_generators import to_camel
+
+from server import __version__
+from server.api.deps import AppSettings, Db
+from server.db import schema_version
+
+router = APIRouter(tags=["health"])
+
+
+class Health(BaseModel):
+    """Health report; field names are camelCase on the wire."""
+
+    model_config = ConfigDict(alias_generator=to_camel, populate_by_name=True)
+
+    status: Literal["ok", "degraded"]
+    version: str
+    schema_version: int
+    data_dir_writable: bool
+    web_built: bool
+
+
+def _can_write(folder: Path) -> bool:
+    # Actually write a file: os.access ignores read-only mounts and is always true for root.
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".health-"):
+            return True
+    except OSError:
+        return False
+
+
+@router.get("/health", response_model=Health)
+def health(db: Db, settings: AppSettings, response: Response) -> Health:
+    """Report version, schema version, and whether data can be saved; 503 when it cannot."""
+    writable = _can_write(settings.data_dir)
+    if not writable:
+        response.status_code = 503
+    return Health(
+        status="ok" if writable else "degraded",
+        version=__version__,
+        schema_version=schema_version(db),
+        data_dir_writable=writable,
+        web_built=(settings.web_dist / "index.html").is_file(),
+    )

@@ -1,0 +1,55 @@
+"""The application factory: ``create_app(settings)`` wires storage, API, web app and middleware."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+from starlette.middleware.gzip import DEFAULT_EXCLUDED_CONTENT_TYPES, GZipMiddleware
+
+from server import __version__, db
+from server.api import create_api
+from server.headers import SecurityHeadersMiddleware
+from server.logs import RequestLogMiddleware, log_event
+from server.settings import Settings
+from server.web import WebApp
+
+log = logging.getLogger("mimic.server")
+
+GZIP_MINIMUM_BYTES = 1024  # below this the gzip header and CPU cost outweigh the saving
+GZIP_LEVEL = 6  # measured: level 9 costs ~2x the CPU for <1% smaller JS
+# Measured on the 11 MB MediaPipe WASM: gzip takes ~0.55 s per request for a 3.4x saving, far more
+# than sending it raw over loopback costs; the .task bundle is already a zip (0.89 ratio).
+GZIP_EXCLUDED_TYPES = (*DEFAULT_EXCLUDED_CONTENT_TYPES, "application/wasm", "application/octet-stream")
+
+
+def create_app(settings: Settings) -> FastAPI:
+    """Build the ASGI app for ``settings``; the database is created or migrated when it starts."""
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[dict]:
+        version = db.migrate(settings.db_path)
+        log_event(
+            log,
+            "mimic started",
+            version=__version__,
+            schema_version=version,
+            db_path=str(settings.db_path),
+            web_built=(settings.web_dist / "index.html").is_file(),
+            settings=settings.model_dump(mode="json"),
+        )
+        # Lifespan state is copied into every request's scope, the mounted /api app included.
+        yield {"settings": settings, "db_path": settings.db_path}
+        log_event(log, "mimic stopped")
+
+    app = FastAPI(title="Mimic", version=__version__, lifespan=lifespan, docs_url=None, redoc_url=None, openapi_url=None)
+    app.mount("/api", create_api())
+    app.mount("/", WebApp(settings.web_dist))
+    # add_middleware wraps outermost last: the request log times everything, headers cover gzip output.
+    app.add_middleware(GZipMiddleware, minimum_size=GZIP_MINIMUM_BYTES, compresslevel=GZIP_LEVEL,
+                       exclude_content_types=GZIP_EXCLUDED_TYPES)
+    app.add_middleware(SecurityHeadersMiddleware)
+    app.add_middleware(RequestLogMiddleware)
+    return app

@@ -1,0 +1,142 @@
+"""SQLite storage: schema migrations at startup and one connection per request.
+
+Every write goes through :func:`transaction` (``BEGIN IMMEDIATE`` … ``COMMIT``) on a connection in
+autocommit mode, so either the whole change is on disk when the request is acknowledged or none of
+it is. WAL with ``synchronous=FULL`` makes a committed transaction survive a crash or power loss.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from collections.abc import Iterator, Sequence
+from contextlib import closing, contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated
+
+from fastapi import Depends, Request
+
+BUSY_TIMEOUT_MS = 5000  # a worker process may hold the write lock briefly; wait rather than fail
+
+
+class DatabaseError(RuntimeError):
+    """The database cannot be opened or migrated; the message says why and what to do."""
+
+
+@dataclass(frozen=True)
+class Migration:
+    """One schema step; ``statements`` run in order inside the same transaction as the version bump."""
+
+    version: int
+    description: str
+    statements: Sequence[str]
+
+
+# Append only: never edit a migration that has shipped, add the next version instead.
+MIGRATIONS: tuple[Migration, ...] = (
+    Migration(
+        1,
+        "meta key/value table and migration history",
+        (
+            "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL) STRICT",
+            "CREATE TABLE schema_migrations ("
+            " version INTEGER PRIMARY KEY, description TEXT NOT NULL, applied_at TEXT NOT NULL) STRICT",
+            "INSERT INTO meta (key, value) VALUES ('created_at', strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
+        ),
+    ),
+)
+
+SCHEMA_VERSION = MIGRATIONS[-1].version
+
+
+def connect(db_path: Path) -> sqlite3.Connection:
+    """Open a connection in autocommit mode with the pragmas every connection needs.
+
+    ``isolation_level=None`` stops the sqlite3 module from opening transactions implicitly, so the
+    only transactions are the explicit ones from :func:`transaction`. ``check_same_thread=False``
+    because FastAPI may run a dependency and its endpoint on different threadpool threads; each
+    connection still belongs to a single request.
+    """
+    conn = sqlite3.connect(db_path, isolation_level=None, check_same_thread=False, timeout=BUSY_TIMEOUT_MS / 1000)
+    conn.row_factory = sqlite3.Row
+    conn.execute("PRAGMA foreign_keys = ON")
+    conn.execute("PRAGMA synchronous = FULL")
+    conn.execute(f"PRAGMA busy_timeout = {BUSY_TIMEOUT_MS}")
+    return conn
+
+
+@contextmanager
+def transaction(conn: sqlite3.Connection) -> Iterator[sqlite3.Connection]:
+    """Run a block of writes atomically: committed if it returns, rolled back if it raises.
+
+    IMMEDIATE takes the write lock up front, so a read-then-write inside the block cannot be
+    invalidated by another writer between the two.
+    """
+    conn.execute("BEGIN IMMEDIATE")
+    try:
+        yield conn
+    except BaseException:
+        # SQLite rolls back by itself after some errors (e.g. disk full); a second ROLLBACK would
+        # then raise and hide the original error.
+        if conn.in_transaction:
+            conn.execute("ROLLBACK")
+        raise
+    conn.execute("COMMIT")
+
+
+def schema_version(conn: sqlite3.Connection) -> int:
+    """The schema version stored in the database file (0 for a new, empty database)."""
+    return conn.execute("PRAGMA user_version").fetchone()[0]
+
+
+def migrate(db_path: Path, migrations: Sequence[Migration] = MIGRATIONS) -> int:
+    """Create the database if needed and apply pending migrations; return the schema version.
+
+    All pending migrations run in one transaction together with their ``PRAGMA user_version``
+    updates, so a crash or a failing statement leaves the previous schema intact. Safe to call on
+    every start and from several processes at once: the version is re-read under the write lock.
+    """
+    latest = migrations[-1].version if migrations else 0
+    try:
+        db_path.parent.mkdir(parents=True, exist_ok=True)
+        with closing(connect(db_path)) as conn:
+            # WAL is a property of the file and cannot change inside a transaction, so set it first.
+            conn.execute("PRAGMA journal_mode = WAL")
+            with transaction(conn):
+                current = schema_version(conn)
+                if current > latest:
+                    raise DatabaseError(
+                        f"database {db_path} has schema version {current}, but this Mimic only knows up to "
+                        f"{latest}; update Mimic, or point --data-dir at another folder"
+                    )
+                for migration in migrations:
+                    if migration.version <= current:
+                        continue
+                    for statement in migration.statements:
+                        conn.execute(statement)
+                    conn.execute(
+                        "INSERT INTO schema_migrations (version, description, applied_at)"
+                        " VALUES (?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
+                        (migration.version, migration.description),
+                    )
+                    # PRAGMA takes no parameters; the version is an int from our own list.
+                    conn.execute(f"PRAGMA user_version = {int(migration.version)}")
+                return schema_version(conn)
+    except sqlite3.DatabaseError as exc:
+        raise DatabaseError(f"cannot open or migrate database {db_path}: {exc}") from exc
+    except OSError as exc:
+        raise DatabaseError(f"cannot create database folder {db_path.parent}: {exc}") from exc
+
+
+def get_db(request: Request) -> Iterator[sqlite3.Connection]:
+    """FastAPI dependency: a fresh connection for this request, closed when the response is done."""
+    db_path: Path = request.state.db_path  # set by the app's lifespan
+    conn = connect(db_path)
+    try:
+        yield conn
+    finally:
+        conn.close()
+
+
+Db = Annotated[sqlite3.Connection, Depends(get_db)]
+"""Endpoint parameter type for a per-request database connection: ``def handler(db: Db)``."""
