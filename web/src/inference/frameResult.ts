@@ -1,0 +1,53 @@
+/**
+ * One frame's results: a plain, read-only record produced by the tracking worker (processFrame)
+ * and consumed by renderers, the UI, batch mode and benchmarks. Later stages (features,
+ * classification, smoothing) add their fields here.
+ */
+import type { HeadPoseCamera } from '../geometry/pose';
+import type { RigFrame } from '../characters/types';
+
+/** Per-stage wall time, milliseconds. Stages that did not run are absent. */
+export interface StageTimings {
+  /** Main thread: grabbing the frame into a transferable ImageBitmap. */
+  captureMs?: number;
+  /** From posting the frame to the worker picking it up. */
+  queueMs?: number;
+  /** FaceLandmarker.detectForVideo. */
+  landmarksMs?: number;
+  /** Matrix decomposition and face selection. */
+  poseMs?: number;
+  /** Calibration, smoothing and rig channels. */
+  rigMs?: number;
+  /** Everything the worker did for this frame. */
+  workerMs?: number;
+}
+
+/** Pipeline variant: everything, or the landmarker alone (the benchmark's baseline). */
+export type PipelineMode = 'full' | 'landmarksOnly';
+
+export interface FrameResult {
+  readonly frameId: number;
+  /** Timestamp given to the landmarker (strictly increasing), ms. */
+  readonly timestampMs: number;
+  /** Timestamp of the source (video time for files), ms; may repeat or go back when a file loops. */
+  readonly sourceTimestampMs: number;
+  readonly sourceWidthPx: number;
+  readonly sourceHeightPx: number;
+  readonly mode: PipelineMode;
+  /** Faces the landmarker found (up to the configured maximum). */
+  readonly faceCount: number;
+  /** Index into faceBoxes of the face chosen for driving characters, or -1. */
+  readonly faceIndex: number;
+  /** Chosen face: 478 × (x, y, z), normalised image coordinates, unmirrored. */
+  readonly landmarks: Float32Array | null;
+  /** Chosen face: 52 blendshape scores, BLENDSHAPE_NAMES order. */
+  readonly blendshapes: Float32Array | null;
+  /** Chosen face: 4×4 column-major facial transformation matrix (canonical face cm → camera cm). */
+  readonly transformMatrix: Float32Array | null;
+  readonly headPose: HeadPoseCamera | null;
+  /** Normalised bounding boxes [x0, y0, x1, y1] of every face found, for the overlay. */
+  readonly faceBoxes: readonly (readonly [number, number, number, number])[];
+  /** Calibrated, smoothed character channels (absent in landmarksOnly mode). */
+  readonly rig: RigFrame | null;
+  readonly timings: StageTimings;
+}

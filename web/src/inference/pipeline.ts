@@ -1,0 +1,142 @@
+/**
+ * The per-frame pipeline: `processFrame(state, input, models) → [nextState, FrameResult]`.
+ * Each stage is a typed function that does not mutate its input; the landmarker sits behind the
+ * LandmarkSource seam so tests can replay recorded landmarks instead of running MediaPipe.
+ */
+import { INITIAL_RIG_STATE, calibrateRest, deriveRig, resetRest, type RigSettings, type RigState } from '../characters/rig';
+import { BLENDSHAPE_COUNT } from '../geometry/blendshapes';
+import { LANDMARK_COUNT } from '../geometry/landmarkGroups';
+import { decomposeFaceMatrix } from '../geometry/pose';
+import { landmarkBox, selectFace } from './faceSelection';
+import type { FrameResult, PipelineMode, StageTimings } from './frameResult';
+import type { FaceSelection } from './protocol';
+
+/** What the landmarker reports for one frame, every face. */
+export interface RawFaces {
+  /** Per face: 478 × (x, y, z), normalised image coordinates. */
+  readonly landmarks: readonly Float32Array[];
+  /** Per face: 52 scores (may be empty when blendshapes are off). */
+  readonly blendshapes: readonly Float32Array[];
+  /** Per face: 16 values, column-major. */
+  readonly matrices: readonly Float32Array[];
+}
+
+/** Anything that turns an image into faces: MediaPipe in production, recorded JSON in tests. */
+export interface LandmarkSource {
+  detect(image: ImageBitmap | ImageData, timestampMs: number): RawFaces;
+}
+
+export interface PipelineState {
+  /** Last timestamp handed to the landmarker; the next must be greater (VIDEO mode requires it). */
+  readonly lastTimestampMs: number;
+  /** Added to source timestamps so that a looping file or a new source never goes back in time. */
+  readonly timestampOffsetMs: number;
+  readonly rig: RigState;
+}
+
+export const INITIAL_PIPELINE_STATE: PipelineState = {
+  lastTimestampMs: -Infinity,
+  timestampOffsetMs: 0,
+  rig: INITIAL_RIG_STATE,
+};
+
+export interface FrameInput {
+  readonly frameId: number;
+  readonly image: ImageBitmap | ImageData;
+  readonly sourceTimestampMs: number;
+  readonly mode: PipelineMode;
+  readonly faceSelection: FaceSelection;
+  readonly rigSettings: RigSettings;
+  /** Timings measured before the worker got the frame (capture, queue). */
+  readonly timings?: StageTimings;
+}
+
+/** A monotonic clock for the landmarker: strictly increasing whatever the source does. */
+export function nextTimestamp(state: PipelineState, sourceTimestampMs: number): { timestampMs: number; offsetMs: number } {
+  let offsetMs = state.timestampOffsetMs;
+  let t = sourceTimestampMs + offsetMs;
+  if (!(t > state.lastTimestampMs)) {
+    // Looped or restarted source: shift the clock so time still moves forward by a millisecond.
+    offsetMs += state.lastTimestampMs - t + 1;
+    t = sourceTimestampMs + offsetMs;
+  }
+  return { timestampMs: t, offsetMs };
+}
+
+const now = () => performance.now();
+
+export function processFrame(state: PipelineState, input: FrameInput, models: { landmarker: LandmarkSource }): [PipelineState, FrameResult] {
+  const { timestampMs, offsetMs } = nextTimestamp(state, input.sourceTimestampMs);
+  const width = input.image.width;
+  const height = input.image.height;
+  const aspect = height > 0 ? width / height : 1;
+
+  const t0 = now();
+  const faces = models.landmarker.detect(input.image, timestampMs);
+  const t1 = now();
+
+  const valid = faces.landmarks.map((l) => l.length >= LANDMARK_COUNT * 3);
+  const boxes = faces.landmarks.filter((_, i) => valid[i]).map(landmarkBox);
+  const chosen = selectFace(boxes, input.faceSelection, aspect, input.rigSettings.mirror);
+  const validIdx = faces.landmarks.map((_, i) => i).filter((i) => valid[i]);
+  const raw = chosen < 0 ? -1 : validIdx[chosen];
+  const faceIndex = chosen;
+  const landmarks = raw >= 0 ? faces.landmarks[raw] : null;
+  const bs = raw >= 0 ? faces.blendshapes[raw] : undefined;
+  const blendshapes = bs && bs.length >= BLENDSHAPE_COUNT ? bs : null;
+  const matrix = raw >= 0 ? faces.matrices[raw] ?? null : null;
+  const headPose = matrix ? decomposeFaceMatrix(matrix) : null;
+  const t2 = now();
+
+  let rigState = state.rig;
+  let rig = null;
+  if (input.mode === 'full') {
+    [rigState, rig] = deriveRig(
+      state.rig,
+      landmarks && blendshapes ? { landmarks, blendshapes, pose: headPose } : null,
+      timestampMs,
+      aspect,
+      input.rigSettings,
+    );
+  }
+  const t3 = now();
+
+  const timings: StageTimings = {
+    ...input.timings,
+    landmarksMs: t1 - t0,
+    poseMs: t2 - t1,
+    ...(input.mode === 'full' ? { rigMs: t3 - t2 } : {}),
+  };
+  const result: FrameResult = {
+    frameId: input.frameId,
+    timestampMs,
+    sourceTimestampMs: input.sourceTimestampMs,
+    sourceWidthPx: width,
+    sourceHeightPx: height,
+    mode: input.mode,
+    faceCount: boxes.length,
+    faceIndex,
+    landmarks,
+    blendshapes,
+    transformMatrix: matrix,
+    headPose,
+    faceBoxes: boxes,
+    rig,
+    timings,
+  };
+  return [{ lastTimestampMs: timestampMs, timestampOffsetMs: offsetMs, rig: rigState }, result];
+}
+
+/** A new source (camera switched, file opened): keep the clock, forget smoothing history. */
+export function startNewSource(state: PipelineState): PipelineState {
+  return { ...state, rig: { ...state.rig, channels: null, landmarks: null, recent: [], last: null } };
+}
+
+/** "Set rest pose" from the last frames; throws with a user-facing message when no face was seen. */
+export function setRestPose(state: PipelineState, aspect: number): PipelineState {
+  return { ...state, rig: calibrateRest(state.rig, aspect) };
+}
+
+export function clearRestPose(state: PipelineState): PipelineState {
+  return { ...state, rig: resetRest(state.rig) };
+}

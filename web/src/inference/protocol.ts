@@ -1,0 +1,49 @@
+/**
+ * Messages between the main thread and the tracking worker, as discriminated unions so both sides
+ * are checked by the compiler (no `any` in the protocol).
+ */
+import type { RigSettings } from '../characters/rig';
+import type { FrameResult, PipelineMode } from './frameResult';
+
+/** Landmarker delegate: CPU by default; GPU is opt-in because headless/GPU-less browsers emulate it slowly. */
+export type Delegate = 'CPU' | 'GPU';
+
+/** Which face drives the characters when several are in view. */
+export type FaceSelection = 'largest' | 'central' | 'screenLeft' | 'screenRight';
+
+export interface TrackerConfig {
+  /** URL of the FaceLandmarker .task bundle (same origin). */
+  readonly modelUrl: string;
+  /** Folder holding MediaPipe's WASM files (same origin). */
+  readonly wasmBaseUrl: string;
+  readonly delegate: Delegate;
+  /** Upper bound on faces the landmarker looks for (≥ 2 to be able to report a crowd). */
+  readonly maxFaces: number;
+  readonly faceSelection: FaceSelection;
+  readonly rig: RigSettings;
+}
+
+export type ToWorker =
+  | { readonly type: 'init'; readonly config: TrackerConfig }
+  | { readonly type: 'configure'; readonly faceSelection: FaceSelection; readonly rig: RigSettings }
+  | {
+      readonly type: 'frame';
+      readonly frameId: number;
+      readonly bitmap: ImageBitmap;
+      readonly sourceTimestampMs: number;
+      /** performance.timeOrigin + performance.now() on the main thread when posted (absolute, comparable across threads). */
+      readonly postedAtMs: number;
+      readonly captureMs: number;
+      readonly mode: PipelineMode;
+    }
+  /** A new source starts: keep timestamps increasing but forget filters. */
+  | { readonly type: 'newSource' }
+  | { readonly type: 'setRest' }
+  | { readonly type: 'resetRest' };
+
+export type FromWorker =
+  | { readonly type: 'ready'; readonly loadMs: number; readonly delegate: Delegate }
+  | { readonly type: 'loadError'; readonly message: string }
+  | { readonly type: 'result'; readonly result: FrameResult }
+  | { readonly type: 'frameError'; readonly frameId: number; readonly message: string }
+  | { readonly type: 'rest'; readonly ok: boolean; readonly message: string };

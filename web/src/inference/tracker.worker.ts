@@ -1,0 +1,91 @@
+/// <reference lib="webworker" />
+/**
+ * The tracking worker: owns the landmarker and the pipeline state; one frame in flight (the main
+ * thread sends the next frame only after this one's result). Every ImageBitmap is closed on every path.
+ */
+import { createMediaPipeLandmarker } from './landmarker';
+import { INITIAL_PIPELINE_STATE, clearRestPose, processFrame, setRestPose, startNewSource, type LandmarkSource, type PipelineState } from './pipeline';
+import type { FromWorker, ToWorker, TrackerConfig } from './protocol';
+
+declare const self: DedicatedWorkerGlobalScope;
+
+let landmarker: (LandmarkSource & { close(): void }) | null = null;
+let config: TrackerConfig | null = null;
+let state: PipelineState = INITIAL_PIPELINE_STATE;
+let lastAspect = 4 / 3;
+
+function send(msg: FromWorker, transfer: Transferable[] = []) {
+  self.postMessage(msg, transfer);
+}
+
+function message(err: unknown): string {
+  return err instanceof Error ? err.message : String(err);
+}
+
+self.onmessage = async (ev: MessageEvent<ToWorker>) => {
+  const msg = ev.data;
+  switch (msg.type) {
+    case 'init': {
+      const t0 = performance.now();
+      try {
+        landmarker?.close();
+        landmarker = null;
+        config = msg.config;
+        landmarker = await createMediaPipeLandmarker(msg.config);
+        send({ type: 'ready', loadMs: performance.now() - t0, delegate: msg.config.delegate });
+      } catch (err) {
+        send({ type: 'loadError', message: message(err) });
+      }
+      return;
+    }
+    case 'configure':
+      if (config) config = { ...config, faceSelection: msg.faceSelection, rig: msg.rig };
+      return;
+    case 'newSource':
+      state = startNewSource(state);
+      return;
+    case 'setRest':
+      try {
+        state = setRestPose(state, lastAspect);
+        send({ type: 'rest', ok: true, message: 'Rest pose set.' });
+      } catch (err) {
+        send({ type: 'rest', ok: false, message: message(err) });
+      }
+      return;
+    case 'resetRest':
+      state = clearRestPose(state);
+      send({ type: 'rest', ok: true, message: 'Rest pose cleared.' });
+      return;
+    case 'frame': {
+      const startMs = performance.now();
+      // Worker and page clocks have different origins: compare absolute times.
+      const queueMs = Math.max(0, performance.timeOrigin + startMs - msg.postedAtMs);
+      const { bitmap } = msg;
+      try {
+        if (!landmarker || !config) throw new Error('the tracker is not ready yet');
+        lastAspect = bitmap.height > 0 ? bitmap.width / bitmap.height : lastAspect;
+        const [next, result] = processFrame(
+          state,
+          {
+            frameId: msg.frameId,
+            image: bitmap,
+            sourceTimestampMs: msg.sourceTimestampMs,
+            mode: msg.mode,
+            faceSelection: config.faceSelection,
+            rigSettings: config.rig,
+            timings: { captureMs: msg.captureMs, queueMs },
+          },
+          { landmarker },
+        );
+        state = next;
+        const timings = { ...result.timings, workerMs: performance.now() - startMs };
+        send({ type: 'result', result: { ...result, timings } });
+      } catch (err) {
+        send({ type: 'frameError', frameId: msg.frameId, message: message(err) });
+      } finally {
+        bitmap.close();
+      }
+      return;
+    }
+  }
+};
