@@ -3,7 +3,7 @@ import react from '@vitejs/plugin-react';
 import path from 'node:path';
 import { defineConfig } from 'vite';
 
-const root = path.resolve(__dirname);
+const root = import.meta.dirname;
 
 // Served headers: same-origin only. connect-src 'self' is the guarantee that nothing the page loads
 // (the landmarker included) can report anywhere; COOP/COEP enable cross-origin isolation for WASM threads.
@@ -19,9 +19,15 @@ export default defineConfig({
   root,
   publicDir: path.resolve(root, '..', 'public'),
   plugins: [react()],
-  build: { outDir: path.resolve(root, 'dist'), emptyOutDir: true, target: 'es2022', chunkSizeWarningLimit: 1500 },
-  // The tracker is a classic worker: MediaPipe's loader calls importScripts(), which module workers lack.
-  worker: { format: 'iife' },
+  build: {
+    outDir: path.resolve(root, 'dist'),
+    emptyOutDir: true,
+    target: 'es2022',
+    chunkSizeWarningLimit: 1500,
+    rollupOptions: { input: { main: path.resolve(root, 'index.html'), batch: path.resolve(root, 'batch.html') } },
+  },
+  // The tracker is a module worker; MediaPipe's ES-module WASM loader is imported at run time.
+  worker: { format: 'es' },
   server: { host: '127.0.0.1', headers: securityHeaders },
   preview: { host: '127.0.0.1', headers: securityHeaders },
   test: {

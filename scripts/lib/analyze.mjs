@@ -1,0 +1,112 @@
+// Batch analysis: run the browser pipeline headlessly over every frame of a video, an image or a
+// folder of images, writing one JSON record per frame. Used by `npm run analyze` and by tests.
+import fs from 'node:fs';
+import path from 'node:path';
+import { launchChromium } from './chromium.mjs';
+import { decodeFrames, ffmpegPath, probeVideo } from './ffmpeg.mjs';
+import { readBody, startStaticServer } from './staticServer.mjs';
+
+const IMAGE_EXT = /\.(png|jpe?g|bmp|webp|gif|tiff?)$/i;
+const BROWSER_IMAGE_EXT = /\.(png|jpe?g|bmp|webp|gif)$/i;
+
+/** What to feed: a list of image files, or one video. Throws a message that says what was wrong. */
+export function describeInput(input) {
+  if (!fs.existsSync(input)) throw new Error(`${input} does not exist`);
+  if (fs.statSync(input).isDirectory()) {
+    const images = fs.readdirSync(input).filter((f) => IMAGE_EXT.test(f)).sort((a, b) => a.localeCompare(b, undefined, { numeric: true }));
+    if (images.length === 0) throw new Error(`${input} holds no images (png, jpg, bmp, webp, gif, tif)`);
+    return { kind: 'images', files: images.map((f) => path.join(input, f)) };
+  }
+  if (IMAGE_EXT.test(input)) return { kind: 'images', files: [input] };
+  return { kind: 'video', file: input };
+}
+
+/** Frames as { index, timestampMs, kind: 'rgba' | 'encoded', data, width?, height? }. */
+async function* frameStream(desc, { fps, ffmpeg }) {
+  if (desc.kind === 'video') {
+    const size = probeVideo(ffmpeg, desc.file);
+    for await (const f of decodeFrames(ffmpeg, desc.file, size)) yield { ...f, kind: 'rgba', ...size };
+    return;
+  }
+  let index = 0;
+  for (const file of desc.files) {
+    const timestampMs = (index * 1000) / fps;
+    if (BROWSER_IMAGE_EXT.test(file)) {
+      yield { index, timestampMs, kind: 'encoded', data: fs.readFileSync(file) };
+    } else {
+      // TIFF and other formats the browser cannot decode: let ffmpeg turn them into RGBA.
+      const size = probeVideo(ffmpeg, file);
+      for await (const f of decodeFrames(ffmpeg, file, size)) yield { index, timestampMs, kind: 'rgba', data: f.data, ...size };
+    }
+    index++;
+  }
+}
+
+/**
+ * Analyze `input` into `outPath` (JSONL). Options: maxFrames, fps (image sequences, default 30),
+ * onProgress(frames). Resolves with { frames, seconds }.
+ */
+export async function analyze(input, outPath, { maxFrames = Infinity, fps = 30, onProgress = () => {} } = {}) {
+  const desc = describeInput(input);
+  const ffmpeg = ffmpegPath();
+  const frames = frameStream(desc, { fps, ffmpeg });
+  fs.mkdirSync(path.dirname(path.resolve(outPath)), { recursive: true });
+  const tmp = `${outPath}.partial`;
+  const out = fs.createWriteStream(tmp);
+  let written = 0;
+  let sent = 0;
+  let finish;
+  const finished = new Promise((resolve, reject) => (finish = { resolve, reject }));
+  const server = await startStaticServer({
+    'GET /__batch/next': async (_req, res) => {
+      const next = sent < maxFrames ? await frames.next() : { done: true };
+      if (next.done) {
+        res.writeHead(204);
+        return res.end();
+      }
+      sent++;
+      const f = next.value;
+      res.writeHead(200, {
+        'Content-Type': 'application/octet-stream',
+        'Cache-Control': 'no-store',
+        'x-frame-index': String(f.index),
+        'x-timestamp-ms': String(f.timestampMs),
+        'x-frame-kind': f.kind,
+        ...(f.kind === 'rgba' ? { 'x-width': String(f.width), 'x-height': String(f.height) } : {}),
+      });
+      res.end(f.data);
+    },
+    'POST /__batch/result': async (req, res) => {
+      out.write(`${(await readBody(req)).toString('utf8')}\n`);
+      written++;
+      onProgress(written);
+      res.writeHead(204);
+      res.end();
+    },
+    'POST /__batch/done': async (_req, res) => {
+      res.writeHead(204);
+      res.end();
+      finish.resolve();
+    },
+    'POST /__batch/error': async (req, res) => {
+      res.writeHead(204);
+      res.end();
+      finish.reject(new Error(`the browser pipeline failed: ${(await readBody(req)).toString('utf8')}`));
+    },
+  });
+  const t0 = Date.now();
+  const browser = await launchChromium();
+  try {
+    const page = browser.pages()[0] ?? (await browser.newPage());
+    page.on('pageerror', (err) => finish.reject(new Error(`page error: ${err.message}`)));
+    await page.goto(`${server.url}/batch.html`);
+    await finished;
+  } finally {
+    await browser.close();
+    await server.close();
+    await new Promise((r) => out.end(r));
+  }
+  if (written === 0) throw new Error(`no frames could be read from ${input}`);
+  fs.renameSync(tmp, outPath);
+  return { frames: written, seconds: (Date.now() - t0) / 1000 };
+}

@@ -1,0 +1,259 @@
+/**
+ * Mimic's live page: source bar, preview with overlay, the two characters, and the side panels.
+ * Per-frame work lives in LiveSession; this component holds low-rate state only.
+ */
+import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
+import { CUTOUT_CHARACTERS, createCutoutCharacter } from '../characters/cutout';
+import { MESH_CHARACTERS, createMeshCharacter } from '../characters/mesh';
+import type { Character } from '../characters/types';
+import { CaptureError, listCameras, type CameraInfo } from '../capture/camera';
+import { cameraSource, sourceForFile } from '../capture/frameSource';
+import { BlendshapePanel, type BlendshapePanelHandle } from '../ui/BlendshapePanel';
+import { CharacterView } from '../ui/CharacterView';
+import { SettingsPanel } from '../ui/SettingsPanel';
+import { StatsPanel } from '../ui/StatsPanel';
+import { pageStatus } from '../ui/status';
+import { loadSettings, parseResolution, saveSettings, type Settings } from '../state/settings';
+import { LiveSession, type SessionSnapshot } from './liveSession';
+import { installDiagnostics } from './diagnostics';
+
+export function App() {
+  const [settings, setSettings] = useState<Settings>(() => {
+    const s = loadSettings();
+    return {
+      ...s,
+      cutoutId: CUTOUT_CHARACTERS.some((c) => c.id === s.cutoutId) ? s.cutoutId : CUTOUT_CHARACTERS[0].id,
+      meshId: MESH_CHARACTERS.some((c) => c.id === s.meshId) ? s.meshId : MESH_CHARACTERS[0].id,
+    };
+  });
+  const [snapshot, setSnapshot] = useState<SessionSnapshot | null>(null);
+  const [captureError, setCaptureError] = useState<CaptureError | null>(null);
+  const [cameras, setCameras] = useState<CameraInfo[]>([]);
+  const [notice, setNotice] = useState<string | null>(null);
+  const [dragging, setDragging] = useState(false);
+  const session = useMemo(() => new LiveSession(), []);
+  const preview = useRef<HTMLDivElement>(null);
+  const overlay = useRef<HTMLCanvasElement>(null);
+  const fileInput = useRef<HTMLInputElement>(null);
+  const bsPanel = useRef<BlendshapePanelHandle>(null);
+  const characters = useRef<{ cutout: Character | null; mesh: Character | null }>({ cutout: null, mesh: null });
+  const delegateRef = useRef(settings.delegate);
+  const maxFacesRef = useRef(settings.maxFaces);
+
+  // Session lifetime = page lifetime.
+  useEffect(() => {
+    session.onSnapshot = setSnapshot;
+    session.onFrame = (r) => bsPanel.current?.update(r.blendshapes);
+    session.setOverlayCanvas(overlay.current);
+    session.applySettings(settings);
+    session.init(settings).catch(() => {
+      // Reported through the snapshot's tracker status.
+    });
+    const uninstall = installDiagnostics(session);
+    void listCameras().then(setCameras).catch(() => setCameras([]));
+    return () => {
+      uninstall();
+      session.dispose();
+    };
+    // eslint-disable-next-line react-hooks/exhaustive-deps
+  }, [session]);
+
+  // Settings: persist, apply live; the delegate and face count need a landmarker rebuild.
+  useEffect(() => {
+    saveSettings(settings);
+    session.applySettings(settings);
+    if (settings.delegate !== delegateRef.current || settings.maxFaces !== maxFacesRef.current) {
+      delegateRef.current = settings.delegate;
+      maxFacesRef.current = settings.maxFaces;
+      session.init(settings).catch(() => {});
+    }
+  }, [settings, session]);
+
+  const updateCharacters = useCallback(() => {
+    session.setCharacters([characters.current.cutout, characters.current.mesh].filter((c): c is Character => c !== null));
+  }, [session]);
+  const onCutout = useCallback((c: Character | null) => {
+    characters.current.cutout = c;
+    updateCharacters();
+  }, [updateCharacters]);
+  const onMesh = useCallback((c: Character | null) => {
+    characters.current.mesh = c;
+    updateCharacters();
+  }, [updateCharacters]);
+
+  const showSourceElement = (el: HTMLVideoElement | HTMLImageElement) => {
+    const host = preview.current;
+    if (!host) return;
+    host.querySelectorAll('video, img').forEach((n) => n.remove());
+    el.classList.add('preview-media');
+    el.setAttribute('data-testid', 'preview-media');
+    host.prepend(el);
+  };
+
+  const startCamera = async (deviceId: string | null = settings.cameraId) => {
+    setCaptureError(null);
+    try {
+      const src = await cameraSource(deviceId, parseResolution(settings.resolution));
+      showSourceElement(src.element);
+      session.setSource(src);
+      setCameras(await listCameras());
+    } catch (err) {
+      session.setSource(null);
+      setCaptureError(err instanceof CaptureError ? err : new CaptureError('other', String(err)));
+    }
+  };
+
+  const openFile = async (file: File) => {
+    setCaptureError(null);
+    try {
+      const src = await sourceForFile(file);
+      showSourceElement(src.element);
+      session.setSource(src);
+    } catch (err) {
+      setCaptureError(err instanceof CaptureError ? err : new CaptureError('unreadable-file', String(err)));
+    }
+  };
+
+  const setRest = async () => {
+    const r = await session.tracker.setRest();
+    setNotice(r.message);
+  };
+  const resetRest = async () => {
+    const r = await session.tracker.resetRest();
+    setNotice(r.message);
+  };
+
+  // Keyboard shortcuts for what a performer repeats; ignored while typing in a field.
+  useEffect(() => {
+    const onKey = (e: KeyboardEvent) => {
+      const t = e.target as HTMLElement | null;
+      if (t && (t.tagName === 'INPUT' || t.tagName === 'SELECT' || t.tagName === 'TEXTAREA')) return;
+      if (e.ctrlKey || e.metaKey || e.altKey) return;
+      const k = e.key.toLowerCase();
+      if (k === 'r' && !e.shiftKey) void setRest();
+      else if (k === 'r' && e.shiftKey) void resetRest();
+      else if (k === 'p') setSettings((s) => ({ ...s, showPoints: !s.showPoints }));
+      else if (k === 'm') setSettings((s) => ({ ...s, showMesh: !s.showMesh }));
+      else if (k === 'a') setSettings((s) => ({ ...s, showAxes: !s.showAxes }));
+      else if (k === 't') setSettings((s) => ({ ...s, trackingOnly: !s.trackingOnly }));
+      else return;
+      e.preventDefault();
+    };
+    window.addEventListener('keydown', onKey);
+    return () => window.removeEventListener('keydown', onKey);
+  });
+
+  useEffect(() => {
+    if (!notice) return;
+    const t = setTimeout(() => setNotice(null), 3000);
+    return () => clearTimeout(t);
+  }, [notice]);
+
+  const status = pageStatus({
+    tracker: snapshot?.tracker ?? { kind: 'loading' },
+    captureError,
+    hasSource: snapshot?.sourceLabel != null,
+    faceCount: snapshot?.faceCount ?? 0,
+    msSinceFace: snapshot?.msSinceFace ?? Infinity,
+    framesProcessed: snapshot?.framesProcessed ?? 0,
+  });
+
+  return (
+    <div
+      className={`app ${dragging ? 'dragging' : ''}`}
+      onDragOver={(e) => {
+        e.preventDefault();
+        setDragging(true);
+      }}
+      onDragLeave={() => setDragging(false)}
+      onDrop={(e) => {
+        e.preventDefault();
+        setDragging(false);
+        const f = e.dataTransfer.files[0];
+        if (f) void openFile(f);
+      }}
+    >
+      <header className="topbar">
+        <h1>Mimic</h1>
+        <div className="source-bar" data-testid="source-bar">
+          <button onClick={() => void startCamera()} data-testid="start-camera">Start camera</button>
+          <select
+            aria-label="Camera"
+            value={settings.cameraId ?? ''}
+            onChange={(e) => {
+              const id = e.target.value || null;
+              setSettings((s) => ({ ...s, cameraId: id }));
+              if (session.currentSource?.kind === 'camera') void startCamera(id);
+            }}
+          >
+            <option value="">Default camera</option>
+            {cameras.map((c) => <option key={c.deviceId} value={c.deviceId}>{c.label}</option>)}
+          </select>
+          <select aria-label="Resolution" value={settings.resolution} onChange={(e) => setSettings((s) => ({ ...s, resolution: e.target.value }))}>
+            <option value="640x480">640 × 480</option>
+            <option value="1280x720">1280 × 720</option>
+            <option value="1920x1080">1920 × 1080</option>
+          </select>
+          <button onClick={() => fileInput.current?.click()} data-testid="open-file">Open video or image…</button>
+          <input
+            ref={fileInput}
+            type="file"
+            accept="video/*,image/*"
+            hidden
+            data-testid="file-input"
+            onChange={(e) => {
+              const f = e.target.files?.[0];
+              if (f) void openFile(f);
+              e.target.value = '';
+            }}
+          />
+          <button onClick={() => void setRest()} title="Hold a relaxed face, then press (R)" data-testid="set-rest">Set rest pose <kbd>R</kbd></button>
+          <button onClick={() => void resetRest()} title="Shift+R">Clear rest</button>
+        </div>
+      </header>
+
+      <div className={`status status-${status.tone}`} data-testid="status" data-state={status.state} role="status">
+        {status.message}
+        {snapshot && snapshot.faceCount > 0 && <span className="face-count" data-testid="face-count" data-count={snapshot.faceCount}> · {snapshot.faceCount} face{snapshot.faceCount > 1 ? 's' : ''}</span>}
+        {notice && <span className="notice" data-testid="notice"> · {notice}</span>}
+      </div>
+
+      <main className="stage">
+        <section className={`preview ${settings.mirror ? 'mirrored' : ''}`} ref={preview} data-testid="preview">
+          <canvas ref={overlay} className="overlay" data-testid="overlay" />
+          {!snapshot?.sourceLabel && <div className="preview-empty">Camera preview<br /><small>Drop a video or image here</small></div>}
+        </section>
+        <div className={`characters ${settings.trackingOnly ? 'hidden' : ''}`}>
+          <CharacterView
+            title="Cutout"
+            testId="cutout-panel"
+            options={CUTOUT_CHARACTERS}
+            selectedId={settings.cutoutId}
+            onSelect={(id) => setSettings((s) => ({ ...s, cutoutId: id }))}
+            create={createCutoutCharacter}
+            onCharacter={onCutout}
+          />
+          <CharacterView
+            title="Mesh"
+            testId="mesh-panel"
+            options={MESH_CHARACTERS}
+            selectedId={settings.meshId}
+            onSelect={(id) => setSettings((s) => ({ ...s, meshId: id }))}
+            create={createMeshCharacter}
+            onCharacter={onMesh}
+          />
+        </div>
+      </main>
+
+      <aside className="side">
+        <StatsPanel snapshot={snapshot} />
+        <SettingsPanel settings={settings} onChange={setSettings} />
+        <details open>
+          <summary>Blendshapes</summary>
+          <BlendshapePanel ref={bsPanel} />
+        </details>
+      </aside>
+      {dragging && <div className="drop-hint">Drop a video or image to animate from it</div>}
+    </div>
+  );
+}

@@ -1,0 +1,191 @@
+/**
+ * The live session: wires a frame source to the tracking worker and the worker's results to the
+ * characters, overlay and panels. It owns the animation loop; React only hears a low-rate snapshot
+ * (4 Hz) through `onSnapshot`, so per-frame work never goes through React.
+ */
+import type { Character } from '../characters/types';
+import { DEFAULT_RIG_SETTINGS, type RigSettings } from '../characters/rig';
+import type { FrameSource } from '../capture/frameSource';
+import type { FrameResult, PipelineMode } from '../inference/frameResult';
+import type { FaceSelection, TrackerConfig } from '../inference/protocol';
+import { StageStats, type StageSummary } from '../inference/stageStats';
+import { TrackerClient, type TrackerStatus } from '../inference/trackerClient';
+import { MEDIAPIPE_WASM_BASE, MODELS } from '../models/manifest';
+import { drawOverlay, type OverlayOptions } from '../ui/overlay';
+import type { Settings } from '../state/settings';
+
+export interface SessionSnapshot {
+  readonly tracker: TrackerStatus;
+  readonly sourceLabel: string | null;
+  readonly faceCount: number;
+  /** Milliseconds since a face was last seen (Infinity: never). */
+  readonly msSinceFace: number;
+  readonly framesProcessed: number;
+  readonly droppedFrames: number;
+  readonly fps: number;
+  readonly stages: readonly StageSummary[];
+  /** performance.now() (ms since navigation) when the first face was tracked. */
+  readonly firstFrameMs: number | null;
+}
+
+export function rigSettingsFrom(s: Settings): RigSettings {
+  return {
+    ...DEFAULT_RIG_SETTINGS,
+    mirror: s.mirror,
+    smoothingEnabled: s.smoothingEnabled,
+    smoothing: { ...DEFAULT_RIG_SETTINGS.smoothing, minCutoffHz: s.minCutoffHz, beta: s.beta },
+  };
+}
+
+export function trackerConfigFrom(s: Settings): TrackerConfig {
+  return {
+    modelUrl: MODELS.faceLandmarker.url,
+    wasmBaseUrl: MEDIAPIPE_WASM_BASE,
+    delegate: s.delegate,
+    maxFaces: s.maxFaces,
+    faceSelection: s.faceSelection as FaceSelection,
+    rig: rigSettingsFrom(s),
+  };
+}
+
+export class LiveSession {
+  readonly tracker = new TrackerClient();
+  readonly stats = new StageStats(900);
+  private source: FrameSource | null = null;
+  private characters: Character[] = [];
+  private overlay: CanvasRenderingContext2D | null = null;
+  private overlayOptions: OverlayOptions = { points: false, mesh: true, axes: true };
+  private triangles: Uint16Array | null = null;
+  private latest: FrameResult | null = null;
+  private rendered: FrameResult | null = null;
+  private raf = 0;
+  private lastSnapshotMs = 0;
+  private lastFaceMs = -Infinity;
+  private framesProcessed = 0;
+  private firstFrameMs: number | null = null;
+  private mode: PipelineMode = 'full';
+  /** Called with each processed result after rendering (blendshape panel, tests). */
+  onFrame: (r: FrameResult) => void = () => {};
+  onSnapshot: (s: SessionSnapshot) => void = () => {};
+
+  constructor() {
+    this.tracker.onResult = (r) => {
+      this.latest = r;
+      this.framesProcessed++;
+      this.stats.frameDone(performance.now());
+      for (const k of ['captureMs', 'queueMs', 'landmarksMs', 'poseMs', 'rigMs', 'workerMs'] as const) {
+        this.stats.record(k.replace(/Ms$/, ''), r.timings[k]);
+      }
+      if (r.faceCount > 0) {
+        this.lastFaceMs = performance.now();
+        if (this.firstFrameMs === null) this.firstFrameMs = performance.now();
+      }
+    };
+    this.tracker.onStatus = () => this.snapshot(true);
+    this.loop = this.loop.bind(this);
+    this.raf = requestAnimationFrame(this.loop);
+    void fetch(MODELS.canonicalFaceMesh.url)
+      .then((r) => (r.ok ? r.json() : null))
+      .then((j) => {
+        if (j && Array.isArray(j.triangles)) this.triangles = Uint16Array.from(j.triangles);
+      })
+      .catch(() => {
+        // The overlay then shows points and axes only.
+      });
+  }
+
+  async init(settings: Settings): Promise<number> {
+    this.mode = settings.trackingOnly ? 'landmarksOnly' : 'full';
+    return this.tracker.init(trackerConfigFrom(settings));
+  }
+
+  applySettings(settings: Settings) {
+    this.mode = settings.trackingOnly ? 'landmarksOnly' : 'full';
+    this.overlayOptions = { points: settings.showPoints, mesh: settings.showMesh, axes: settings.showAxes };
+    this.tracker.configure(settings.faceSelection, rigSettingsFrom(settings));
+  }
+
+  setPipelineMode(mode: PipelineMode) {
+    this.mode = mode;
+  }
+
+  setOverlayCanvas(canvas: HTMLCanvasElement | null) {
+    this.overlay = canvas?.getContext('2d') ?? null;
+  }
+
+  setCharacters(characters: Character[]) {
+    this.characters = characters;
+    this.rendered = null;
+  }
+
+  /** Switch input. The previous source is stopped; timestamps keep increasing across sources. */
+  setSource(source: FrameSource | null) {
+    this.source?.stop();
+    this.source = source;
+    this.latest = null;
+    this.lastFaceMs = -Infinity;
+    this.tracker.newSource();
+    source?.start((image, ts) => {
+      this.tracker.offer(image, ts, this.mode);
+    });
+    this.snapshot(true);
+  }
+
+  get currentSource() {
+    return this.source;
+  }
+
+  get latestResult() {
+    return this.latest;
+  }
+
+  private loop(nowMs: number) {
+    this.raf = requestAnimationFrame(this.loop);
+    const r = this.latest;
+    if (r && r !== this.rendered) {
+      this.rendered = r;
+      if (r.rig && this.mode === 'full') {
+        for (const c of this.characters) {
+          const t0 = performance.now();
+          c.render(r.rig);
+          this.stats.record(`render:${c.kind}`, performance.now() - t0);
+        }
+      }
+      if (this.overlay) {
+        const t0 = performance.now();
+        const cv = this.overlay.canvas;
+        if (cv.width !== r.sourceWidthPx || cv.height !== r.sourceHeightPx) {
+          cv.width = r.sourceWidthPx;
+          cv.height = r.sourceHeightPx;
+        }
+        drawOverlay(this.overlay, r, this.triangles, this.overlayOptions);
+        this.stats.record('overlay', performance.now() - t0);
+      }
+      this.onFrame(r);
+    }
+    if (nowMs - this.lastSnapshotMs > 250) this.snapshot(false);
+  }
+
+  private snapshot(force: boolean) {
+    const now = performance.now();
+    if (!force && now - this.lastSnapshotMs < 250) return;
+    this.lastSnapshotMs = now;
+    this.onSnapshot({
+      tracker: this.tracker.status,
+      sourceLabel: this.source?.label ?? null,
+      faceCount: this.latest?.faceCount ?? 0,
+      msSinceFace: now - this.lastFaceMs,
+      framesProcessed: this.framesProcessed,
+      droppedFrames: this.tracker.droppedFrames,
+      fps: this.stats.fps(),
+      stages: this.stats.summary(),
+      firstFrameMs: this.firstFrameMs,
+    });
+  }
+
+  dispose() {
+    cancelAnimationFrame(this.raf);
+    this.source?.stop();
+    this.tracker.dispose();
+  }
+}
