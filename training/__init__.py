@@ -1,0 +1,1 @@
+"""Offline tools for Mimic: test fixtures (training.fixtures) and, later, model training."""
