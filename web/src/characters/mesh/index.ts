@@ -1,0 +1,29 @@
+/**
+ * three.js mesh characters: "Face mesh" (the live MediaPipe face topology) and "Mochi" (a
+ * procedural creature driven by blendshape morph targets).
+ */
+import type { Character } from '../types';
+import { FACE_MESH_ID, createFaceMeshCharacter } from './faceMeshCharacter';
+import { MOCHI_ID, createMochiCharacter } from './mochiCharacter';
+
+export { FACE_MESH_ID } from './faceMeshCharacter';
+export { MOCHI_ID } from './mochiCharacter';
+export { WEBGL_UNAVAILABLE_MESSAGE } from './meshStage';
+
+/** The mesh characters, in menu order. */
+export const MESH_CHARACTERS: readonly { readonly id: string; readonly displayName: string }[] = [
+  { id: FACE_MESH_ID, displayName: 'Face mesh' },
+  { id: MOCHI_ID, displayName: 'Mochi' },
+];
+
+/** Create an unmounted mesh character by id; throws for an unknown id. */
+export function createMeshCharacter(id: string): Character {
+  switch (id) {
+    case FACE_MESH_ID:
+      return createFaceMeshCharacter();
+    case MOCHI_ID:
+      return createMochiCharacter();
+    default:
+      throw new Error(`Unknown mesh character "${id}" (known: ${MESH_CHARACTERS.map((c) => c.id).join(', ')})`);
+  }
+}
