@@ -2,11 +2,12 @@
 // (pytest) and end-to-end (Playwright + Debian's headless Chromium). Exits non-zero if any fails.
 import { spawnSync } from 'node:child_process';
 import { PYTHON, ROOT, run, setupApp } from './lib/setup.mjs';
-import { ensureChromium } from './lib/chromium.mjs';
+import { PLAYWRIGHT_BROWSERS_PATH, ensureChromium, ensurePlaywrightFfmpeg } from './lib/chromium.mjs';
 
 const started = Date.now();
 setupApp({ profile: 'test' });
 ensureChromium();
+ensurePlaywrightFfmpeg();
 // The generated performance (cached): the e2e fake camera and the batch-mode tests use it.
 run('node', ['scripts/fixture.mjs']);
 
@@ -19,7 +20,7 @@ const results = [];
 for (const [name, cmd, args] of suites) {
   console.log(`\n=== ${name} ===`);
   const t0 = Date.now();
-  const r = spawnSync(cmd, args, { cwd: ROOT, stdio: 'inherit', env: { ...process.env, FORCE_COLOR: '0' } });
+  const r = spawnSync(cmd, args, { cwd: ROOT, stdio: 'inherit', env: { ...process.env, FORCE_COLOR: '0', PLAYWRIGHT_BROWSERS_PATH } });
   results.push({ name, ok: r.status === 0, s: (Date.now() - t0) / 1000 });
 }
 console.log('\n=== summary ===');

@@ -3,6 +3,8 @@ import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
+import { ROOT } from './setup.mjs';
+import { ffmpegPath } from './ffmpeg.mjs';
 
 export const CHROMIUM = process.env.MIMIC_CHROMIUM || '/usr/bin/chromium';
 
@@ -16,9 +18,6 @@ export const BASE_FLAGS = [
   '--disable-background-networking',
   '--disable-component-update',
   '--disable-sync',
-  // Software WebGL for the three.js character on machines without a GPU.
-  '--enable-unsafe-swiftshader',
-  '--use-angle=swiftshader',
 ];
 
 /** Flags that make a file act as the webcam. */
@@ -60,4 +59,24 @@ export async function launchChromium(extraArgs = [], options = {}) {
     fs.rmSync(dir, { recursive: true, force: true });
   };
   return context;
+}
+
+/** Where Playwright looks for its helper binaries during our runs (never ~/.cache: nothing is downloaded). */
+export const PLAYWRIGHT_BROWSERS_PATH = path.join(ROOT, '.cache', 'ms-playwright');
+
+/**
+ * Playwright records test videos with an ffmpeg it normally downloads. Point it at the ffmpeg
+ * binary of the PyPI package imageio-ffmpeg instead (it has the VP8 encoder Playwright uses).
+ */
+export function ensurePlaywrightFfmpeg() {
+  const browsers = JSON.parse(fs.readFileSync(path.join(ROOT, 'node_modules', 'playwright-core', 'browsers.json'), 'utf8'));
+  const entry = browsers.browsers.find((b) => b.name === 'ffmpeg');
+  if (!entry) return;
+  const dir = path.join(PLAYWRIGHT_BROWSERS_PATH, `ffmpeg-${entry.revision}`);
+  const target = path.join(dir, 'ffmpeg-linux');
+  const source = ffmpegPath();
+  if (fs.existsSync(target) && fs.realpathSync(target) === fs.realpathSync(source)) return;
+  fs.mkdirSync(dir, { recursive: true });
+  fs.rmSync(target, { force: true });
+  fs.symlinkSync(source, target);
 }

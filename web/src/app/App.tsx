@@ -50,6 +50,8 @@ export function App() {
       // Reported through the snapshot's tracker status.
     });
     const uninstall = installDiagnostics(session);
+    // A performer who used the camera last time gets it back without a click.
+    if (settings.autoStartCamera) void startCamera();
     void listCameras().then(setCameras).catch(() => setCameras([]));
     return () => {
       uninstall();
@@ -96,11 +98,19 @@ export function App() {
       const src = await cameraSource(deviceId, parseResolution(settings.resolution));
       showSourceElement(src.element);
       session.setSource(src);
+      setSettings((s) => (s.autoStartCamera ? s : { ...s, autoStartCamera: true }));
       setCameras(await listCameras());
     } catch (err) {
       session.setSource(null);
+      setSettings((s) => ({ ...s, autoStartCamera: false }));
       setCaptureError(err instanceof CaptureError ? err : new CaptureError('other', String(err)));
     }
+  };
+
+  const stopSource = () => {
+    session.setSource(null);
+    preview.current?.querySelectorAll('video, img').forEach((n) => n.remove());
+    setSettings((s) => ({ ...s, autoStartCamera: false }));
   };
 
   const openFile = async (file: File) => {
@@ -194,6 +204,7 @@ export function App() {
             <option value="1280x720">1280 × 720</option>
             <option value="1920x1080">1920 × 1080</option>
           </select>
+          <button onClick={stopSource} data-testid="stop-source" disabled={!snapshot?.sourceLabel}>Stop</button>
           <button onClick={() => fileInput.current?.click()} data-testid="open-file">Open video or image…</button>
           <input
             ref={fileInput}

@@ -151,7 +151,8 @@ export class LiveSession {
           this.stats.record(`render:${c.kind}`, performance.now() - t0);
         }
       }
-      if (this.overlay) {
+      // Landmarks-only is the benchmark's baseline: nothing drawn beyond the video itself.
+      if (this.overlay && this.mode === 'full') {
         const t0 = performance.now();
         const cv = this.overlay.canvas;
         if (cv.width !== r.sourceWidthPx || cv.height !== r.sourceHeightPx) {

@@ -9,6 +9,16 @@ import type { FromWorker, ToWorker, TrackerConfig } from './protocol';
 
 declare const self: DedicatedWorkerGlobalScope;
 
+// MediaPipe's WASM writes its informational log lines (glog "I…", "INFO: …") to stderr, which
+// Emscripten maps to console.error. Route them to their real level so that real errors stand out.
+const consoleError = console.error.bind(console);
+console.error = (...args: unknown[]) => {
+  const first = typeof args[0] === 'string' ? args[0] : '';
+  if (/^(INFO:|I\d{4} )/.test(first)) console.debug(...args);
+  else if (/^(WARNING:|W\d{4} )/.test(first)) console.warn(...args);
+  else consoleError(...args);
+};
+
 let landmarker: (LandmarkSource & { close(): void }) | null = null;
 let config: TrackerConfig | null = null;
 let state: PipelineState = INITIAL_PIPELINE_STATE;

@@ -24,6 +24,8 @@ export interface Settings {
   readonly resolution: string;
   /** "Tracking only": characters hidden, the landmarker alone runs (the benchmark's baseline). */
   readonly trackingOnly: boolean;
+  /** Reopen the camera on page load: set after the camera was started, cleared by Stop. */
+  readonly autoStartCamera: boolean;
 }
 
 export const DEFAULT_SETTINGS: Settings = {
@@ -42,6 +44,7 @@ export const DEFAULT_SETTINGS: Settings = {
   cameraId: null,
   resolution: '640x480',
   trackingOnly: false,
+  autoStartCamera: false,
 };
 
 const STORAGE_KEY = 'mimic.settings.v1';
@@ -68,6 +71,7 @@ const VALIDATORS: { [K in keyof Settings]: Validator } = {
   cameraId: (v) => v === null || isString(v),
   resolution: oneOf('640x480', '1280x720', '1920x1080'),
   trackingOnly: isBool,
+  autoStartCamera: isBool,
 };
 
 /** Merge untrusted input over the defaults, keeping only fields that validate. */

@@ -1,0 +1,65 @@
+/**
+ * End-to-end tests: the real app (Python server + built web app) in Debian's headless Chromium,
+ * driven by Playwright with a generated performance as the fake webcam. No browser download:
+ * executablePath points at /usr/bin/chromium.
+ */
+import { defineConfig } from '@playwright/test';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+const ROOT = path.resolve(import.meta.dirname, '..');
+export const PORT = Number(process.env.MIMIC_E2E_PORT ?? 8765);
+const FIXTURE = path.join(ROOT, '.cache', 'fixtures', 'performance', 'performance.y4m');
+const dataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'mimic-e2e-data-'));
+
+const BASE_FLAGS = [
+  '--headless',
+  '--no-sandbox',
+  '--disable-gpu',
+  '--disable-quic',
+  '--no-first-run',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+];
+
+const chromium = (extra: string[]) => ({
+  browserName: 'chromium' as const,
+  launchOptions: { executablePath: process.env.MIMIC_CHROMIUM ?? '/usr/bin/chromium', args: [...BASE_FLAGS, ...extra] },
+});
+
+export default defineConfig({
+  testDir: '.',
+  outputDir: path.join(ROOT, 'e2e', 'results'),
+  timeout: 120_000,
+  expect: { timeout: 20_000 },
+  workers: 1,
+  retries: 0,
+  reporter: [['list'], ['html', { outputFolder: path.join(ROOT, 'e2e', 'report'), open: 'never' }]],
+  use: {
+    baseURL: `http://127.0.0.1:${PORT}`,
+    viewport: { width: 1280, height: 900 },
+    trace: 'retain-on-failure',
+    video: 'retain-on-failure',
+  },
+  projects: [
+    {
+      name: 'live',
+      testMatch: /live\.spec\.ts/,
+      use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
+    },
+    { name: 'files', testMatch: /files\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
+    // A machine with no camera at all: no fake device, the permission prompt auto-accepted.
+    { name: 'no-camera', testMatch: /no-camera\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
+    // A camera exists but the person refuses access.
+    { name: 'camera-denied', testMatch: /camera-denied\.spec\.ts/, use: chromium(['--use-fake-device-for-media-stream', '--deny-permission-prompts']) },
+  ],
+  webServer: {
+    command: `${path.join(ROOT, '.venv', 'bin', 'python')} -m server --port ${PORT} --data-dir ${dataDir} --log-format text`,
+    cwd: ROOT,
+    url: `http://127.0.0.1:${PORT}/api/health`,
+    reuseExistingServer: false,
+    timeout: 60_000,
+  },
+});
