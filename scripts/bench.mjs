@@ -61,6 +61,11 @@ try {
   };
   const landmarkerFps = fpsOf('landmarksOnly');
   const fullFps = fpsOf('full');
+  // Throughput is capped by the camera's frame rate; capacity says how fast the worker could go.
+  const capacityOf = (mode) => {
+    const p = phases.filter((x) => x.mode === mode).map((x) => x.stages.find((st) => st.stage === 'worker')?.medianMs).filter(Number.isFinite);
+    return p.length ? 1000 / (p.reduce((a, b) => a + b, 0) / p.length) : NaN;
+  };
   // Stage stats: pool the two full phases (median of medians is close enough for a report; p95 max).
   const stages = {};
   for (const p of phases.filter((x) => x.mode === 'full')) {
@@ -87,6 +92,8 @@ try {
     landmarkerOnlyFps: landmarkerFps,
     fullPipelineFps: fullFps,
     throughputRatio: fullFps / landmarkerFps,
+    landmarkerOnlyCapacityFps: capacityOf('landmarksOnly'),
+    fullPipelineCapacityFps: capacityOf('full'),
     droppedFrames: phases.map((p) => p.droppedFrames),
     pageReadyColdMs: coldReadyMs,
     pageReadyWarmMs: warmReadyMs,
@@ -100,6 +107,7 @@ try {
   console.log(`\nlandmarker-only throughput   ${landmarkerFps.toFixed(2)} fps`);
   console.log(`full-pipeline throughput     ${fullFps.toFixed(2)} fps`);
   console.log(`ratio full / landmarker-only ${(fullFps / landmarkerFps).toFixed(3)}`);
+  console.log(`worker capacity (1000 / median worker ms): landmarker-only ${report.landmarkerOnlyCapacityFps.toFixed(1)} fps, full ${report.fullPipelineCapacityFps.toFixed(1)} fps (camera delivers 30)`);
   console.log(`page ready (first face): first load ${coldReadyMs?.toFixed(0)} ms, reload ${warmReadyMs?.toFixed(0)} ms after navigation`);
   if (errors.length) console.log(`page errors: ${errors.join('; ')}`);
   if (jsonOut) {

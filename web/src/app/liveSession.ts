@@ -11,7 +11,7 @@ import type { FaceSelection, TrackerConfig } from '../inference/protocol';
 import { StageStats, type StageSummary } from '../inference/stageStats';
 import { TrackerClient, type TrackerStatus } from '../inference/trackerClient';
 import { MEDIAPIPE_WASM_BASE, MODELS } from '../models/manifest';
-import { drawOverlay, type OverlayOptions } from '../ui/overlay';
+import { drawOverlay, uniqueEdges, type OverlayOptions } from '../ui/overlay';
 import type { Settings } from '../state/settings';
 
 export interface SessionSnapshot {
@@ -55,7 +55,7 @@ export class LiveSession {
   private characters: Character[] = [];
   private overlay: CanvasRenderingContext2D | null = null;
   private overlayOptions: OverlayOptions = { points: false, mesh: true, axes: true };
-  private triangles: Uint16Array | null = null;
+  private meshEdges: Uint16Array | null = null;
   private latest: FrameResult | null = null;
   private rendered: FrameResult | null = null;
   private raf = 0;
@@ -87,7 +87,7 @@ export class LiveSession {
     void fetch(MODELS.canonicalFaceMesh.url)
       .then((r) => (r.ok ? r.json() : null))
       .then((j) => {
-        if (j && Array.isArray(j.triangles)) this.triangles = Uint16Array.from(j.triangles);
+        if (j && Array.isArray(j.triangles)) this.meshEdges = uniqueEdges(j.triangles);
       })
       .catch(() => {
         // The overlay then shows points and axes only.
@@ -121,6 +121,7 @@ export class LiveSession {
   /** Switch input. The previous source is stopped; timestamps keep increasing across sources. */
   setSource(source: FrameSource | null) {
     this.source?.stop();
+    this.tracker.clearPending();
     this.source = source;
     this.latest = null;
     this.lastFaceMs = -Infinity;
@@ -159,7 +160,7 @@ export class LiveSession {
           cv.width = r.sourceWidthPx;
           cv.height = r.sourceHeightPx;
         }
-        drawOverlay(this.overlay, r, this.triangles, this.overlayOptions);
+        drawOverlay(this.overlay, r, this.meshEdges, this.overlayOptions);
         this.stats.record('overlay', performance.now() - t0);
       }
       this.onFrame(r);

@@ -22,8 +22,16 @@ export interface RawFaces {
 }
 
 /** Anything that turns an image into faces: MediaPipe in production, recorded JSON in tests. */
+/** Frame images the pipeline accepts (all transferable to a worker or built inside it). */
+export type FrameImage = ImageBitmap | ImageData | VideoFrame;
+
+/** Pixel size of a frame image (VideoFrame reports displayWidth, the others width). */
+export function imageSize(image: FrameImage): { width: number; height: number } {
+  return 'displayWidth' in image ? { width: image.displayWidth, height: image.displayHeight } : { width: image.width, height: image.height };
+}
+
 export interface LandmarkSource {
-  detect(image: ImageBitmap | ImageData, timestampMs: number): RawFaces;
+  detect(image: FrameImage, timestampMs: number): RawFaces;
 }
 
 export interface PipelineState {
@@ -42,7 +50,7 @@ export const INITIAL_PIPELINE_STATE: PipelineState = {
 
 export interface FrameInput {
   readonly frameId: number;
-  readonly image: ImageBitmap | ImageData;
+  readonly image: FrameImage;
   readonly sourceTimestampMs: number;
   readonly mode: PipelineMode;
   readonly faceSelection: FaceSelection;
@@ -67,8 +75,7 @@ const now = () => performance.now();
 
 export function processFrame(state: PipelineState, input: FrameInput, models: { landmarker: LandmarkSource }): [PipelineState, FrameResult] {
   const { timestampMs, offsetMs } = nextTimestamp(state, input.sourceTimestampMs);
-  const width = input.image.width;
-  const height = input.image.height;
+  const { width, height } = imageSize(input.image);
   const aspect = height > 0 ? width / height : 1;
 
   const t0 = now();

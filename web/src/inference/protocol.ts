@@ -29,7 +29,8 @@ export type ToWorker =
   | {
       readonly type: 'frame';
       readonly frameId: number;
-      readonly bitmap: ImageBitmap;
+      /** The frame, transferred (not copied): a VideoFrame from a <video>, or an ImageBitmap. */
+      readonly image: ImageBitmap | VideoFrame;
       readonly sourceTimestampMs: number;
       /** performance.timeOrigin + performance.now() on the main thread when posted (absolute, comparable across threads). */
       readonly postedAtMs: number;

@@ -1,10 +1,10 @@
 /// <reference lib="webworker" />
 /**
  * The tracking worker: owns the landmarker and the pipeline state; one frame in flight (the main
- * thread sends the next frame only after this one's result). Every ImageBitmap is closed on every path.
+ * thread sends the next frame only after this one's result). Every frame image is closed on every path.
  */
 import { createMediaPipeLandmarker } from './landmarker';
-import { INITIAL_PIPELINE_STATE, clearRestPose, processFrame, setRestPose, startNewSource, type LandmarkSource, type PipelineState } from './pipeline';
+import { INITIAL_PIPELINE_STATE, clearRestPose, imageSize, processFrame, setRestPose, startNewSource, type LandmarkSource, type PipelineState } from './pipeline';
 import type { FromWorker, ToWorker, TrackerConfig } from './protocol';
 
 declare const self: DedicatedWorkerGlobalScope;
@@ -70,15 +70,16 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
       const startMs = performance.now();
       // Worker and page clocks have different origins: compare absolute times.
       const queueMs = Math.max(0, performance.timeOrigin + startMs - msg.postedAtMs);
-      const { bitmap } = msg;
+      const { image } = msg;
       try {
         if (!landmarker || !config) throw new Error('the tracker is not ready yet');
-        lastAspect = bitmap.height > 0 ? bitmap.width / bitmap.height : lastAspect;
+        const size = imageSize(image);
+        lastAspect = size.height > 0 ? size.width / size.height : lastAspect;
         const [next, result] = processFrame(
           state,
           {
             frameId: msg.frameId,
-            image: bitmap,
+            image,
             sourceTimestampMs: msg.sourceTimestampMs,
             mode: msg.mode,
             faceSelection: config.faceSelection,
@@ -93,7 +94,7 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
       } catch (err) {
         send({ type: 'frameError', frameId: msg.frameId, message: message(err) });
       } finally {
-        bitmap.close();
+        image.close();
       }
       return;
     }

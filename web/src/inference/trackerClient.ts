@@ -1,7 +1,8 @@
 /**
- * Main-thread side of the tracking worker: grabs frames into transferable ImageBitmaps and keeps
- * exactly one frame in flight — a frame offered while the worker is busy is dropped, never queued,
- * so latency stays at one frame whatever the landmarker's speed.
+ * Main-thread side of the tracking worker: grabs frames into transferable images and keeps exactly
+ * one frame in flight. Frames offered while the worker is busy are not queued: only the newest is
+ * remembered, and it is sent the moment the worker frees up — so the worker never idles waiting
+ * for the camera's next frame, and every older frame is dropped.
  */
 import type { FrameResult, PipelineMode } from './frameResult';
 import type { FaceSelection, FromWorker, ToWorker, TrackerConfig } from './protocol';
@@ -12,9 +13,26 @@ export type TrackerStatus =
   | { readonly kind: 'ready'; readonly loadMs: number }
   | { readonly kind: 'failed'; readonly message: string };
 
+/**
+ * Take the current frame as a transferable image. From a <video>, a WebCodecs VideoFrame wraps the
+ * decoded frame without a copy (≈ 0.1 ms instead of 2–3 ms for createImageBitmap on the main thread).
+ */
+async function grabFrame(source: ImageBitmapSource): Promise<ImageBitmap | VideoFrame> {
+  if (typeof VideoFrame !== 'undefined' && source instanceof HTMLVideoElement) {
+    try {
+      return new VideoFrame(source);
+    } catch {
+      // No decoded frame yet, or a browser that refuses: fall back to a copy.
+    }
+  }
+  return createImageBitmap(source);
+}
+
 export class TrackerClient {
   private readonly worker: Worker;
   private busy = false;
+  /** The newest frame offered while busy (replaced by each newer one). */
+  private pending: { source: ImageBitmapSource; sourceTimestampMs: number; mode: PipelineMode } | null = null;
   private nextFrameId = 0;
   private readyWaiters: { resolve: (loadMs: number) => void; reject: (e: Error) => void }[] = [];
   private restWaiters: ((r: { ok: boolean; message: string }) => void)[] = [];
@@ -52,6 +70,7 @@ export class TrackerClient {
         return;
       case 'result': {
         this.busy = false;
+        this.sendPending();
         const waiter = this.resultWaiters.get(msg.result.frameId);
         if (waiter) {
           this.resultWaiters.delete(msg.result.frameId);
@@ -62,6 +81,7 @@ export class TrackerClient {
       }
       case 'frameError': {
         this.busy = false;
+        this.sendPending();
         const waiter = this.resultWaiters.get(msg.frameId);
         if (waiter) {
           this.resultWaiters.delete(msg.frameId);
@@ -106,8 +126,10 @@ export class TrackerClient {
    * is not ready. `source` is anything createImageBitmap takes: a <video>, an <img>, ImageData.
    */
   offer(source: ImageBitmapSource, sourceTimestampMs: number, mode: PipelineMode): boolean {
-    if (this.busy || this.status.kind !== 'ready') {
-      if (this.status.kind === 'ready') this.droppedFrames++;
+    if (this.status.kind !== 'ready') return false;
+    if (this.busy) {
+      if (this.pending) this.droppedFrames++;
+      this.pending = { source, sourceTimestampMs, mode };
       return false;
     }
     this.busy = true;
@@ -118,14 +140,28 @@ export class TrackerClient {
     return true;
   }
 
+  /** Send the remembered newest frame, if any; for a <video> this grabs what it shows now. */
+  private sendPending() {
+    const p = this.pending;
+    if (!p || this.resultWaiters.size > 0) return;
+    this.pending = null;
+    this.offer(p.source, p.sourceTimestampMs, p.mode);
+  }
+
+  /** Forget a remembered frame (the source changed). */
+  clearPending() {
+    if (this.pending) this.droppedFrames++;
+    this.pending = null;
+  }
+
   private async send(source: ImageBitmapSource, sourceTimestampMs: number, mode: PipelineMode): Promise<number> {
     const t0 = performance.now();
-    const bitmap = await createImageBitmap(source);
+    const image = await grabFrame(source);
     const captureMs = performance.now() - t0;
     const frameId = this.nextFrameId++;
     this.post(
-      { type: 'frame', frameId, bitmap, sourceTimestampMs, postedAtMs: performance.timeOrigin + performance.now(), captureMs, mode },
-      [bitmap],
+      { type: 'frame', frameId, image, sourceTimestampMs, postedAtMs: performance.timeOrigin + performance.now(), captureMs, mode },
+      [image],
     );
     return frameId;
   }
@@ -136,12 +172,12 @@ export class TrackerClient {
     while (this.busy) await new Promise((r) => setTimeout(r, 1));
     this.busy = true;
     const t0 = performance.now();
-    const bitmap = await createImageBitmap(source);
+    const image = await grabFrame(source);
     const frameId = this.nextFrameId++;
     const done = new Promise<FrameResult>((resolve, reject) => this.resultWaiters.set(frameId, { resolve, reject }));
     this.post(
-      { type: 'frame', frameId, bitmap, sourceTimestampMs, postedAtMs: performance.timeOrigin + performance.now(), captureMs: performance.now() - t0, mode },
-      [bitmap],
+      { type: 'frame', frameId, image, sourceTimestampMs, postedAtMs: performance.timeOrigin + performance.now(), captureMs: performance.now() - t0, mode },
+      [image],
     );
     return done;
   }

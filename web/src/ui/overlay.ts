@@ -21,10 +21,25 @@ export function projectToImage(x: number, y: number, z: number, aspect: number):
   return [(ndcX + 1) / 2, (1 - ndcY) / 2];
 }
 
+/** Each triangle edge once (shared edges are drawn twice otherwise): ~1,360 lines instead of 2,694. */
+export function uniqueEdges(triangles: ArrayLike<number>): Uint16Array {
+  const seen = new Set<number>();
+  const out: number[] = [];
+  for (let t = 0; t + 2 < triangles.length; t += 3) {
+    for (const [a, b] of [[triangles[t], triangles[t + 1]], [triangles[t + 1], triangles[t + 2]], [triangles[t + 2], triangles[t]]]) {
+      const key = a < b ? a * 65536 + b : b * 65536 + a;
+      if (seen.has(key)) continue;
+      seen.add(key);
+      out.push(a, b);
+    }
+  }
+  return Uint16Array.from(out);
+}
+
 export function drawOverlay(
   ctx: CanvasRenderingContext2D,
   result: FrameResult | null,
-  triangles: Uint16Array | null,
+  edges: Uint16Array | null,
   opts: OverlayOptions,
 ) {
   const { width: w, height: h } = ctx.canvas;
@@ -41,15 +56,13 @@ export function drawOverlay(
   ctx.setLineDash([]);
   const lm = result.landmarks;
   if (!lm) return;
-  if (opts.mesh && triangles) {
+  if (opts.mesh && edges) {
     ctx.strokeStyle = 'rgba(120, 220, 255, 0.45)';
     ctx.beginPath();
-    for (let t = 0; t < triangles.length; t += 3) {
-      const a = triangles[t] * 3, b = triangles[t + 1] * 3, c = triangles[t + 2] * 3;
+    for (let e = 0; e < edges.length; e += 2) {
+      const a = edges[e] * 3, b = edges[e + 1] * 3;
       ctx.moveTo(lm[a] * w, lm[a + 1] * h);
       ctx.lineTo(lm[b] * w, lm[b + 1] * h);
-      ctx.lineTo(lm[c] * w, lm[c + 1] * h);
-      ctx.closePath();
     }
     ctx.stroke();
   }

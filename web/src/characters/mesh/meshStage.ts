@@ -39,11 +39,29 @@ export function fitCameraDistance(aspect: number, halfHeight: number, halfWidth:
   return Math.max(halfHeight / tanHalf, halfWidth / (tanHalf * a));
 }
 
-function webgl2Available(canvas: HTMLCanvasElement): boolean {
+/**
+ * True when WebGL is a CPU rasteriser (SwiftShader, llvmpipe): then every pixel costs CPU time that
+ * the face tracker needs, so the stage renders without multisampling and at a reduced pixel ratio.
+ */
+function softwareRenderer(doc: Document): boolean {
+  try {
+    const probe = doc.createElement('canvas');
+    const gl = probe.getContext('webgl2');
+    if (!gl) return false;
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    const name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+    gl.getExtension('WEBGL_lose_context')?.loseContext();
+    return /swiftshader|llvmpipe|software/i.test(name);
+  } catch {
+    return false;
+  }
+}
+
+function webgl2Available(canvas: HTMLCanvasElement, antialias: boolean): boolean {
   try {
     // Probing first keeps three.js from logging a console error on machines without WebGL; three
     // then reuses this context, since getContext returns the same one for the same canvas.
-    return !!canvas.getContext('webgl2', { alpha: true, antialias: true });
+    return !!canvas.getContext('webgl2', { alpha: true, antialias });
   } catch {
     return false;
   }
@@ -72,9 +90,10 @@ export class MeshStage {
     this.camera = new PerspectiveCamera(options.fovDeg ?? 30, 1, 0.1, 50);
 
     let renderer: WebGLRenderer | null = null;
-    if (webgl2Available(canvas)) {
+    const software = softwareRenderer(doc);
+    if (webgl2Available(canvas, !software)) {
       try {
-        renderer = new WebGLRenderer({ canvas, alpha: true, antialias: true });
+        renderer = new WebGLRenderer({ canvas, alpha: true, antialias: !software });
       } catch {
         renderer = null;
       }
@@ -84,7 +103,8 @@ export class MeshStage {
     if (renderer) {
       renderer.setClearColor(0x000000, 0);
       const dpr = doc.defaultView?.devicePixelRatio ?? 1;
-      renderer.setPixelRatio(Math.min(dpr, 2));
+      renderer.setPixelRatio(software ? Math.min(dpr, 1) * 0.75 : Math.min(dpr, 2));
+      this.root.dataset.renderer = software ? 'software' : 'hardware';
       this.root.appendChild(canvas);
       this.addLights();
     } else {
