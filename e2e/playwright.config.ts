@@ -50,6 +50,8 @@ export default defineConfig({
       use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
     },
     { name: 'files', testMatch: /files\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
+    // Batch mode launches its own Chromium through the analyze command.
+    { name: 'batch', testMatch: /batch\.spec\.ts/ },
     // A machine with no camera at all: no fake device, the permission prompt auto-accepted.
     { name: 'no-camera', testMatch: /no-camera\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
     // A camera exists but the person refuses access.

@@ -10,29 +10,45 @@ import { trackerConfigFrom } from './liveSession';
 
 const status = document.getElementById('status')!;
 
+interface FetchedFrame {
+  index: number;
+  timestampMs: number;
+  source: ImageBitmapSource;
+}
+
+/** The next frame from the analyze command, or null at the end. */
+async function fetchFrame(): Promise<FetchedFrame | null> {
+  const res = await fetch('/__batch/next', { cache: 'no-store' });
+  if (res.status === 204) return null;
+  if (!res.ok) throw new Error(`frame server: HTTP ${res.status} ${await res.text()}`);
+  const index = Number(res.headers.get('x-frame-index'));
+  const timestampMs = Number(res.headers.get('x-timestamp-ms'));
+  if (res.headers.get('x-frame-kind') === 'rgba') {
+    const w = Number(res.headers.get('x-width'));
+    const h = Number(res.headers.get('x-height'));
+    return { index, timestampMs, source: new ImageData(new Uint8ClampedArray(await res.arrayBuffer()), w, h) };
+  }
+  return { index, timestampMs, source: await res.blob() };
+}
+
 async function runBatch() {
   const tracker = new TrackerClient();
   await tracker.init(trackerConfigFrom({ ...DEFAULT_SETTINGS, maxFaces: 2 }));
   let n = 0;
+  // Fetch frame i+1 and post result i-1 while frame i is tracked: the worker never waits on I/O.
+  let next = fetchFrame();
+  let posting: Promise<unknown> = Promise.resolve();
   for (;;) {
-    const res = await fetch('/__batch/next', { cache: 'no-store' });
-    if (res.status === 204) break;
-    if (!res.ok) throw new Error(`frame server: HTTP ${res.status} ${await res.text()}`);
-    const index = Number(res.headers.get('x-frame-index'));
-    const timestampMs = Number(res.headers.get('x-timestamp-ms'));
-    const kind = res.headers.get('x-frame-kind');
-    let source: ImageBitmapSource;
-    if (kind === 'rgba') {
-      const w = Number(res.headers.get('x-width'));
-      const h = Number(res.headers.get('x-height'));
-      source = new ImageData(new Uint8ClampedArray(await res.arrayBuffer()), w, h);
-    } else {
-      source = await res.blob();
-    }
-    const result = await tracker.process(source, timestampMs, 'full');
-    await fetch('/__batch/result', { method: 'POST', body: JSON.stringify(toRecord(index, result)) });
-    status.textContent = `processed ${++n} frames`;
+    const frame = await next;
+    if (!frame) break;
+    next = fetchFrame();
+    const result = await tracker.process(frame.source, frame.timestampMs, 'full');
+    const body = JSON.stringify(toRecord(frame.index, result));
+    // Results are posted in order: each post waits for the previous one.
+    posting = posting.then(() => fetch('/__batch/result', { method: 'POST', body }));
+    if (++n % 30 === 0) status.textContent = `processed ${n} frames`;
   }
+  await posting;
   await fetch('/__batch/done', { method: 'POST', body: JSON.stringify({ frames: n }) });
   tracker.dispose();
 }
