@@ -98,6 +98,13 @@ describe('deriveRig', () => {
     expect(rig.eyeOpenScreenRight).toBeCloseTo(1, 5);
   });
 
+  it('moves the mouth towards screen-left when the performer moves it to their left (mirror)', () => {
+    // MediaPipe's mouthLeft is the performer's own left (checked on the generated performance,
+    // whose mouth_left moves the mouth to the image's right).
+    expect(run([face({ bs: { mouthLeft: 0.6 } })]).rig.mouthShiftX).toBeCloseTo(-0.6, 5);
+    expect(run([face({ bs: { mouthLeft: 0.6 } })], { ...raw, mirror: false }).rig.mouthShiftX).toBeCloseTo(0.6, 5);
+  });
+
   it('holds the head and blinks on its own when the face is lost', () => {
     let { state } = run([face(), face({ cx: 0.6 })]);
     let minOpen = 1;
