@@ -7,26 +7,18 @@ import { defineConfig } from '@playwright/test';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
+// The same flags as every other headless run (analyze, bench).
+import { BASE_FLAGS, CHROMIUM } from '../scripts/lib/chromium.mjs';
 
 const ROOT = path.resolve(import.meta.dirname, '..');
 export const PORT = Number(process.env.MIMIC_E2E_PORT ?? 8765);
 const FIXTURE = path.join(ROOT, '.cache', 'fixtures', 'performance', 'performance.y4m');
 const dataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'mimic-e2e-data-'));
 
-const BASE_FLAGS = [
-  '--headless',
-  '--no-sandbox',
-  '--disable-gpu',
-  '--disable-quic',
-  '--no-first-run',
-  '--disable-background-networking',
-  '--disable-component-update',
-  '--disable-sync',
-];
 
 const chromium = (extra: string[]) => ({
   browserName: 'chromium' as const,
-  launchOptions: { executablePath: process.env.MIMIC_CHROMIUM ?? '/usr/bin/chromium', args: [...BASE_FLAGS, ...extra] },
+  launchOptions: { executablePath: CHROMIUM, args: [...BASE_FLAGS, ...extra] },
 });
 
 export default defineConfig({
@@ -58,7 +50,7 @@ export default defineConfig({
     { name: 'camera-denied', testMatch: /camera-denied\.spec\.ts/, use: chromium(['--use-fake-device-for-media-stream', '--deny-permission-prompts']) },
   ],
   webServer: {
-    command: `${path.join(ROOT, '.venv', 'bin', 'python')} -m server --port ${PORT} --data-dir ${dataDir} --log-format text`,
+    command: `${path.join(ROOT, '.venv', 'bin', 'python')} -m server --port ${PORT} --data-dir ${dataDir} --log-format text --log-level WARNING`,
     cwd: ROOT,
     url: `http://127.0.0.1:${PORT}/api/health`,
     reuseExistingServer: false,

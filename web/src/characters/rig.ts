@@ -168,21 +168,22 @@ const CHANNELS = CH_ROLL + 1;
 
 const B = Object.fromEntries(BLENDSHAPE_NAMES.map((n) => [n, blendshapeIndex(n)])) as Record<BlendshapeName, number>;
 
-function neutralRigFrame(timestampMs: number, sourceAspect: number, last: RigFrame | null): RigFrame {
+/** A rig at rest (face found, nothing moved); later fields override. Also the base of test rigs. */
+export function restRigFrame(overrides: Partial<RigFrame> = {}): RigFrame {
   const blendshapes = {} as Record<BlendshapeName, number>;
   for (const n of BLENDSHAPE_NAMES) blendshapes[n] = 0;
   return {
-    timestampMs,
-    faceFound: false,
-    headOffsetX: last?.headOffsetX ?? 0,
-    headOffsetY: last?.headOffsetY ?? 0,
-    headScale: last?.headScale ?? 1,
-    headRollRad: last?.headRollRad ?? 0,
-    headYawRad: last?.headYawRad ?? 0,
-    headPitchRad: last?.headPitchRad ?? 0,
+    timestampMs: 0,
+    faceFound: true,
+    headOffsetX: 0,
+    headOffsetY: 0,
+    headScale: 1,
+    headRollRad: 0,
+    headYawRad: 0,
+    headPitchRad: 0,
     eyeOpenScreenLeft: 1,
     eyeOpenScreenRight: 1,
-    autoBlink: true,
+    autoBlink: false,
     gazeX: 0,
     gazeY: 0,
     jawOpen: 0,
@@ -196,8 +197,29 @@ function neutralRigFrame(timestampMs: number, sourceAspect: number, last: RigFra
     browRaiseScreenRight: 0,
     blendshapes,
     landmarksScreen: null,
-    sourceAspect,
+    sourceAspect: 4 / 3,
+    ...overrides,
   };
+}
+
+/** No face: the head holds its last pose, the face relaxes, the eyes are left to auto-blink. */
+function lostFaceRigFrame(timestampMs: number, sourceAspect: number, last: RigFrame | null): RigFrame {
+  return restRigFrame({
+    timestampMs,
+    faceFound: false,
+    autoBlink: true,
+    sourceAspect,
+    ...(last
+      ? {
+          headOffsetX: last.headOffsetX,
+          headOffsetY: last.headOffsetY,
+          headScale: last.headScale,
+          headRollRad: last.headRollRad,
+          headYawRad: last.headYawRad,
+          headPitchRad: last.headPitchRad,
+        }
+      : {}),
+  });
 }
 
 /**
@@ -221,7 +243,7 @@ export function deriveRig(
   const blink = autoBlinkOpenness(nextBlinkMs, timestampMs);
 
   if (!face || face.landmarks.length < LANDMARK_COUNT * 3 || face.blendshapes.length < BLENDSHAPE_COUNT) {
-    const base = neutralRigFrame(timestampMs, sourceAspect, state.last);
+    const base = lostFaceRigFrame(timestampMs, sourceAspect, state.last);
     const rig: RigFrame = { ...base, eyeOpenScreenLeft: blink, eyeOpenScreenRight: blink };
     // Keep the filters: tracking often returns after a frame or two, and a restart would jump.
     return [{ ...state, nextBlinkMs, blinkSeed, last: rig }, rig];

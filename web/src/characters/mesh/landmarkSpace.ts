@@ -6,13 +6,10 @@
  * camera, keeping a damped share of the head's position and size so head motion still reads.
  * Everything here writes into caller-owned arrays: it runs once per frame.
  */
+import { LandmarkIndex } from '../../geometry/landmarkGroups';
 import type { CanonicalFaceMesh } from './canonicalMesh';
 
-/** Landmark indices (MediaPipe face mesh topology) used for measuring. */
-export const LM_FOREHEAD = 10;
-export const LM_CHIN = 152;
-export const LM_UPPER_INNER_LIP = 13;
-export const LM_LOWER_INNER_LIP = 14;
+const { foreheadTop: LM_FOREHEAD, chin: LM_CHIN, upperLipInner: LM_UPPER_INNER_LIP, lowerLipInner: LM_LOWER_INNER_LIP } = LandmarkIndex;
 
 /** Fitting constants, in world units. */
 export const FACE_FIT = {
