@@ -92,10 +92,10 @@ export function App() {
     host.prepend(el);
   };
 
-  const startCamera = async (deviceId: string | null = settings.cameraId) => {
+  const startCamera = async (deviceId: string | null = settings.cameraId, resolution: string = settings.resolution) => {
     setCaptureError(null);
     try {
-      const src = await cameraSource(deviceId, parseResolution(settings.resolution));
+      const src = await cameraSource(deviceId, parseResolution(resolution));
       showSourceElement(src.element);
       session.setSource(src);
       setSettings((s) => (s.autoStartCamera ? s : { ...s, autoStartCamera: true }));
@@ -199,7 +199,16 @@ export function App() {
             <option value="">Default camera</option>
             {cameras.map((c) => <option key={c.deviceId} value={c.deviceId}>{c.label}</option>)}
           </select>
-          <select aria-label="Resolution" value={settings.resolution} onChange={(e) => setSettings((s) => ({ ...s, resolution: e.target.value }))}>
+          <select
+            aria-label="Resolution"
+            value={settings.resolution}
+            onChange={(e) => {
+              const resolution = e.target.value;
+              setSettings((s) => ({ ...s, resolution }));
+              // A running camera restarts at the new size; files keep their own.
+              if (session.currentSource?.kind === 'camera') void startCamera(settings.cameraId, resolution);
+            }}
+          >
             <option value="640x480">640 × 480</option>
             <option value="1280x720">1280 × 720</option>
             <option value="1920x1080">1920 × 1080</option>
