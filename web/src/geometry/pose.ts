@@ -35,10 +35,10 @@ export function decomposeFaceMatrix(m: ArrayLike<number>): HeadPoseCamera | null
   const sz = Math.hypot(m[8], m[9], m[10]);
   const scale = (sx + sy + sz) / 3;
   if (!Number.isFinite(scale) || scale < 1e-9) return null;
+  // Only the entries the YXZ decomposition reads.
   const r11 = m[0] / sx, r21 = m[1] / sx, r31 = m[2] / sx;
-  const r12 = m[4] / sy, r22 = m[5] / sy, r32 = m[6] / sy;
-  const r13 = m[8] / sz, r33 = m[10] / sz;
-  const r23 = m[9] / sz;
+  const r22 = m[5] / sy;
+  const r13 = m[8] / sz, r23 = m[9] / sz, r33 = m[10] / sz;
   const pitch = Math.asin(-clamp1(r23));
   let yaw: number;
   let roll: number;
@@ -50,8 +50,6 @@ export function decomposeFaceMatrix(m: ArrayLike<number>): HeadPoseCamera | null
     yaw = Math.atan2(-r31, r11);
     roll = 0;
   }
-  void r12;
-  void r32;
   return { yawRad: yaw, pitchRad: pitch, rollRad: roll, translationCm: [m[12], m[13], m[14]], scale };
 }
 
