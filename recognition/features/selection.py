@@ -1,0 +1,111 @@
+"""Training-time region selection, seed 000 [0048]-[0051] eq. 6-8 (inference only applies the result).
+
+Problem (eq. 6-8), T one-vs-rest tasks, n samples x_i in R^M, labels y_it in {-1, +1}:
+
+    min_{W, b}  sum_t (1/n) sum_i log(1 + exp(-y_it (W[t] . x_i + b_t)))  +  lam * sum_j ||W[:, C_j]||_2
+
+where C_j are the feature indices of group j (for HoG: one region's values, all tasks together).
+Solved by FISTA (accelerated proximal gradient) with the fixed step 1/L,
+L = ||[X, 1]||_2^2 / (4 n) (the logistic loss's Lipschitz bound); the prox of the l1,2 term is
+group soft-thresholding. The biases are not penalised. Everything is deterministic: zero start,
+fixed step, fixed iteration cap. Regions are kept where ||W[:, C_j]||_2 > group_norm_threshold.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .appearance import HOG_REGION_OFFSETS, HOG_REGION_SIZES, LBP_BINS, REGIONS
+
+
+@dataclass(frozen=True)
+class RegionSelection:
+    """Result of select_groups: kept group indices (ascending), every group's norm, W (T, M), b (T,)."""
+
+    selected: tuple[int, ...]
+    group_norms: np.ndarray
+    weights: np.ndarray
+    biases: np.ndarray
+    iterations: int
+
+
+def hog_region_groups() -> list[np.ndarray]:
+    """The `hog` block's indices, one group per region of REGIONS."""
+    return [np.arange(o, o + s) for o, s in zip(HOG_REGION_OFFSETS, HOG_REGION_SIZES)]
+
+
+def _loss_grad(X, Ysign, W, b):
+    z = X @ W.T + b  # (n, T)
+    m = -Ysign * z
+    # d/dz log(1 + exp(-y z)) = -y * sigmoid(-y z), computed without overflow.
+    sig = np.where(m >= 0, 1.0 / (1.0 + np.exp(-np.abs(m))), np.exp(-np.abs(m)) / (1.0 + np.exp(-np.abs(m))))
+    g = -Ysign * sig / X.shape[0]
+    return g.T @ X, g.sum(axis=0)
+
+
+def _prox(W, groups, t):
+    out = W.copy()
+    for idx in groups:
+        norm = np.sqrt(np.sum(W[:, idx] ** 2))
+        out[:, idx] = 0.0 if norm <= t else W[:, idx] * (1.0 - t / norm)
+    return out
+
+
+def select_groups(X: np.ndarray, labels: np.ndarray, groups: Sequence[np.ndarray], lam: float = 0.05,
+                  max_iter: int = 2000, tol: float = 1e-7, group_norm_threshold: float = 1e-4) -> RegionSelection:
+    """Eq. 6-8: multi-task l1,2-regularised logistic regression, groups kept by their norm.
+
+    Args:
+        X: (n, M) feature vectors (e.g. the `hog` block of n training crops).
+        labels: (n, T) in {-1, +1} (or {0, 1}: 0 is read as -1), one column per expression.
+        groups: the C_j, index arrays into the M features; need not cover every feature.
+        lam: the weight of R(W) (eq. 6's lambda).
+        tol: stop when max |W_k - W_{k-1}| falls below it.
+    """
+    X = np.asarray(X, dtype=np.float64)
+    Y = np.asarray(labels, dtype=np.float64)
+    if Y.ndim == 1:
+        Y = Y[:, None]
+    Ysign = np.where(Y > 0, 1.0, -1.0)
+    n, M = X.shape
+    T = Ysign.shape[1]
+    L = np.linalg.norm(np.hstack([X, np.ones((n, 1))]), 2) ** 2 / (4.0 * n)
+    step = 1.0 / max(L, 1e-12)
+    W = np.zeros((T, M))
+    b = np.zeros(T)
+    Wy, by, tk = W.copy(), b.copy(), 1.0
+    it = 0
+    for it in range(1, max_iter + 1):
+        gW, gb = _loss_grad(X, Ysign, Wy, by)
+        W_new = _prox(Wy - step * gW, groups, step * lam)
+        b_new = by - step * gb
+        t_new = (1.0 + np.sqrt(1.0 + 4.0 * tk * tk)) / 2.0
+        mom = (tk - 1.0) / t_new
+        Wy, by = W_new + mom * (W_new - W), b_new + mom * (b_new - b)
+        delta = np.max(np.abs(W_new - W)) if M else 0.0
+        W, b, tk = W_new, b_new, t_new
+        if delta < tol:
+            break
+    norms = np.array([np.sqrt(np.sum(W[:, idx] ** 2)) for idx in groups])
+    selected = tuple(int(j) for j in np.flatnonzero(norms > group_norm_threshold))
+    return RegionSelection(selected, norms, W, b, it)
+
+
+def apply_region_selection(block: np.ndarray, block_name: str, region_indices: Sequence[int]) -> np.ndarray:
+    """The values of the chosen regions of a `hog` or `lbp` block, concatenated in the order given
+    (what a model trained on a selection consumes; mirrors selectRegions in selection.ts)."""
+    v = np.asarray(block)
+    parts = []
+    for r in region_indices:
+        if not 0 <= r < len(REGIONS):
+            raise IndexError(f"region {r} outside 0..{len(REGIONS) - 1}")
+        if block_name == "hog":
+            parts.append(v[HOG_REGION_OFFSETS[r]:HOG_REGION_OFFSETS[r] + HOG_REGION_SIZES[r]])
+        elif block_name == "lbp":
+            parts.append(v[r * LBP_BINS:(r + 1) * LBP_BINS])
+        else:
+            raise KeyError(f"regions apply to 'hog' and 'lbp', not {block_name!r}")
+    return np.concatenate(parts) if parts else np.empty(0)

@@ -1,0 +1,36 @@
+/**
+ * The versioned feature schema (port of recognition/features/schema.py): named blocks, their
+ * sizes and their order in a full vector. A model records the version and the blocks it used.
+ */
+import { BLENDSHAPE_COUNT } from '../geometry/blendshapes';
+import { HOG_SIZE, LBP_SIZE } from './appearance';
+import { EQ5_NAMES, MESH_NAMES } from './geometry';
+
+/** Bumped whenever a definition changes any value. */
+export const FEATURE_SCHEMA_VERSION = 1;
+
+/** The block names, in full-vector order. */
+export const BLOCK_NAMES = ['eq5', 'mesh', 'blendshapes', 'hog', 'lbp'] as const;
+/** One block's name. */
+export type BlockName = (typeof BLOCK_NAMES)[number];
+
+/** One block: `size` values computed from `kind`. */
+export interface FeatureBlock {
+  readonly name: BlockName;
+  readonly size: number;
+  readonly kind: 'landmarks' | 'blendshapes' | 'crop';
+}
+
+/** All blocks, in the order a full feature vector concatenates them. */
+export const FEATURE_BLOCKS: readonly FeatureBlock[] = [
+  { name: 'eq5', size: EQ5_NAMES.length, kind: 'landmarks' },
+  { name: 'mesh', size: MESH_NAMES.length, kind: 'landmarks' },
+  { name: 'blendshapes', size: BLENDSHAPE_COUNT, kind: 'blendshapes' },
+  { name: 'hog', size: HOG_SIZE, kind: 'crop' },
+  { name: 'lbp', size: LBP_SIZE, kind: 'crop' },
+];
+
+/** Number of values in block `name`. */
+export function blockSize(name: BlockName): number {
+  return FEATURE_BLOCKS.find((b) => b.name === name)!.size;
+}
