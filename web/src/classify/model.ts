@@ -1,0 +1,173 @@
+/**
+ * The trained expression model (written by `recognition/classify/model.py`) and its validating
+ * loader. JSON layout, version 1:
+ *   { format: 'mimic.expression-model', version: 1, labels: [neutral, ...], featureSchema,
+ *     featureCount: d, standardisation: { mean: [d], std: [d] },
+ *     ensembles: { [label]: { svms: [{ w: [d], b }], weights: [tN] } },
+ *     hmm: { params: { neutralStay, neutralLeave, expressionStay, expressionSwitch },
+ *            thresholds: { [non-neutral label]: p }, temperature },
+ *     beta, trainedWith: { seed, t, ... } }
+ * Labels[0] is always the neutral state. Weights are the trained (initial) ensemble weights and are
+ * renormalised to unit sum on load, as in Python.
+ */
+
+import { transitionMatrix, type HmmConfig } from './hmm';
+
+/** `format` field of a model file. */
+export const MODEL_FORMAT = 'mimic.expression-model';
+/** The only model version this reader knows. */
+export const MODEL_VERSION = 1;
+
+/** The JSON is not a valid version-1 expression model; the message names the offending field. */
+export class ModelFormatError extends Error {
+  override name = 'ModelFormatError';
+}
+
+/**
+ * A loaded model, ensembles of all labels stacked: SVM rows `svmStart[l]..svmStart[l + 1]` belong
+ * to label l. Arrays are shared between sessions — treat them as immutable.
+ */
+export interface ExpressionModel {
+  readonly labels: readonly string[];
+  /** Opaque identifier of the feature extractor the model was trained on. */
+  readonly featureSchema: string | number;
+  /** Feature vector length d. */
+  readonly featureCount: number;
+  readonly mean: Float64Array;
+  /** Per-feature std (> 0); z = (x − mean) / std. */
+  readonly std: Float64Array;
+  /** Row-major (K × d) SVM weights on standardised features. */
+  readonly svmW: Float64Array;
+  readonly svmB: Float64Array;
+  /** (L + 1) row offsets of each label's SVMs. */
+  readonly svmStart: Int32Array;
+  /** (K) label index of each SVM row. */
+  readonly svmOwner: Int32Array;
+  /** (K) trained weights; each label's block sums to 1. */
+  readonly initialWeights: Float64Array;
+  readonly hmm: HmmConfig;
+  /** Row-major (L × L) transition matrix built from `hmm.params` at load time. */
+  readonly transition: Float64Array;
+  /** Eq. 12 decay per conflicting frame, in [0, 1). */
+  readonly beta: number;
+  readonly trainedWith: Readonly<Record<string, unknown>>;
+}
+
+function fail(msg: string): never {
+  throw new ModelFormatError(msg);
+}
+
+function isObj(v: unknown): v is Record<string, unknown> {
+  return typeof v === 'object' && v !== null && !Array.isArray(v);
+}
+
+function obj(v: unknown, where: string): Record<string, unknown> {
+  return isObj(v) ? v : fail(`${where} must be an object`);
+}
+
+function num(v: unknown, where: string): number {
+  return typeof v === 'number' && Number.isFinite(v) ? v : fail(`${where} must be a finite number, got ${String(v)}`);
+}
+
+function vec(v: unknown, length: number, where: string, out?: Float64Array, offset = 0): Float64Array {
+  if (!Array.isArray(v) || v.length !== length) {
+    fail(`${where} must be an array of ${length} numbers, got ${Array.isArray(v) ? `length ${v.length}` : typeof v}`);
+  }
+  const dst = out ?? new Float64Array(length);
+  for (let i = 0; i < length; i++) dst[offset + i] = num(v[i], `${where}[${i}]`);
+  return dst;
+}
+
+/** Validate and load a parsed model JSON. Throws ModelFormatError naming the bad field. */
+export function parseExpressionModel(json: unknown): ExpressionModel {
+  const root = obj(json, 'model');
+  if (root.format !== MODEL_FORMAT) fail(`format must be '${MODEL_FORMAT}', got ${JSON.stringify(root.format)}`);
+  if (root.version !== MODEL_VERSION) fail(`unsupported version ${JSON.stringify(root.version)} (this reader knows ${MODEL_VERSION})`);
+  const labels = root.labels;
+  if (
+    !Array.isArray(labels) ||
+    labels.length < 2 ||
+    !labels.every((s) => typeof s === 'string' && s.length > 0) ||
+    new Set(labels).size !== labels.length
+  ) {
+    fail('labels must be at least 2 distinct non-empty strings (neutral first)');
+  }
+  const labelList = labels as string[];
+  const schema = root.featureSchema;
+  if (typeof schema !== 'string' && !(typeof schema === 'number' && Number.isFinite(schema))) fail('featureSchema must be a string or number');
+  const d = root.featureCount;
+  if (typeof d !== 'number' || !Number.isInteger(d) || d < 1) fail(`featureCount must be a positive integer, got ${String(d)}`);
+  const st = obj(root.standardisation, 'standardisation');
+  const mean = vec(st.mean, d, 'standardisation.mean');
+  const std = vec(st.std, d, 'standardisation.std');
+  if (std.some((v) => v <= 0)) fail('standardisation.std must be > 0');
+
+  const ens = obj(root.ensembles, 'ensembles');
+  const blocks = labelList.map((label) => {
+    const e = obj(ens[label], `ensembles['${label}']`);
+    const svms = e.svms;
+    if (!Array.isArray(svms) || svms.length === 0) fail(`ensembles['${label}'].svms must be a non-empty array`);
+    return { label, e, svms: svms as unknown[] };
+  });
+  const k = blocks.reduce((acc, b) => acc + b.svms.length, 0);
+  const svmW = new Float64Array(k * d);
+  const svmB = new Float64Array(k);
+  const svmOwner = new Int32Array(k);
+  const initialWeights = new Float64Array(k);
+  const svmStart = new Int32Array(labelList.length + 1);
+  let row = 0;
+  blocks.forEach(({ label, e, svms }, li) => {
+    svmStart[li] = row;
+    svms.forEach((s, j) => {
+      const where = `ensembles['${label}'].svms[${j}]`;
+      const so = obj(s, where);
+      vec(so.w, d, `${where}.w`, svmW, (row + j) * d);
+      svmB[row + j] = num(so.b, `${where}.b`);
+      svmOwner[row + j] = li;
+    });
+    const w = vec(e.weights, svms.length, `ensembles['${label}'].weights`);
+    const sum = w.reduce((a, b) => a + b, 0);
+    if (w.some((v) => v < 0) || !(sum > 0)) fail(`ensembles['${label}'].weights must be >= 0 with a positive sum`);
+    for (let j = 0; j < w.length; j++) initialWeights[row + j] = w[j] / sum;
+    row += svms.length;
+  });
+  svmStart[labelList.length] = row;
+
+  const hmm = obj(root.hmm, 'hmm');
+  const pj = obj(hmm.params, 'hmm.params');
+  const params = {
+    neutralStay: num(pj.neutralStay, 'hmm.params.neutralStay'),
+    neutralLeave: num(pj.neutralLeave, 'hmm.params.neutralLeave'),
+    expressionStay: num(pj.expressionStay, 'hmm.params.expressionStay'),
+    expressionSwitch: num(pj.expressionSwitch, 'hmm.params.expressionSwitch'),
+  };
+  const thj = obj(hmm.thresholds, 'hmm.thresholds');
+  const thresholds = new Float64Array(labelList.length);
+  for (let i = 1; i < labelList.length; i++) thresholds[i] = num(thj[labelList[i]], `hmm.thresholds['${labelList[i]}']`);
+  const temperature = num(hmm.temperature, 'hmm.temperature');
+  if (temperature <= 0) fail('hmm.temperature must be > 0');
+  const beta = num(root.beta, 'beta');
+  if (!(beta >= 0 && beta < 1)) fail(`beta must be in [0, 1), got ${beta}`);
+  let transition: Float64Array;
+  try {
+    transition = transitionMatrix(params, labelList.length);
+  } catch (err) {
+    fail(`hmm.params: ${(err as Error).message}`);
+  }
+  return {
+    labels: labelList,
+    featureSchema: schema as string | number,
+    featureCount: d,
+    mean,
+    std,
+    svmW,
+    svmB,
+    svmStart,
+    svmOwner,
+    initialWeights,
+    hmm: { params, thresholds, temperature },
+    transition,
+    beta,
+    trainedWith: isObj(root.trainedWith) ? root.trainedWith : {},
+  };
+}
