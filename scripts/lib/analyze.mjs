@@ -42,11 +42,15 @@ async function* frameStream(desc, { fps, ffmpeg }) {
   }
 }
 
+export const FEATURE_MODES = ['off', 'geometry', 'all'];
+
 /**
  * Analyze `input` into `outPath` (JSONL). Options: maxFrames, fps (image sequences, default 30),
+ * features ('off' | 'geometry' | 'all': the recogniser's feature blocks in each record),
  * onProgress(frames). Resolves with { frames, seconds }.
  */
-export async function analyze(input, outPath, { maxFrames = Infinity, fps = 30, onProgress = () => {} } = {}) {
+export async function analyze(input, outPath, { maxFrames = Infinity, fps = 30, features = 'off', onProgress = () => {} } = {}) {
+  if (!FEATURE_MODES.includes(features)) throw new Error(`features must be one of ${FEATURE_MODES.join(', ')}, not ${features}`);
   const desc = describeInput(input);
   const ffmpeg = ffmpegPath();
   const frames = frameStream(desc, { fps, ffmpeg });
@@ -99,7 +103,7 @@ export async function analyze(input, outPath, { maxFrames = Infinity, fps = 30, 
   try {
     const page = browser.pages()[0] ?? (await browser.newPage());
     page.on('pageerror', (err) => finish.reject(new Error(`page error: ${err.message}`)));
-    await page.goto(`${server.url}/batch.html`);
+    await page.goto(`${server.url}/batch.html?features=${features}`);
     await finished;
   } finally {
     await browser.close();

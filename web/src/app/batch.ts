@@ -6,6 +6,7 @@
 import { DEFAULT_SETTINGS } from '../state/settings';
 import { TrackerClient } from '../inference/trackerClient';
 import { toRecord } from '../inference/resultRecord';
+import type { FeatureMode } from '../inference/frameResult';
 import { trackerConfigFrom } from './liveSession';
 
 const status = document.getElementById('status')!;
@@ -33,7 +34,10 @@ async function fetchFrame(): Promise<FetchedFrame | null> {
 
 async function runBatch() {
   const tracker = new TrackerClient();
-  await tracker.init(trackerConfigFrom({ ...DEFAULT_SETTINGS, maxFaces: 2 }));
+  // ?features=geometry|all asks for the recogniser's feature blocks in every record.
+  const requested = new URLSearchParams(location.search).get('features');
+  const features: FeatureMode = requested === 'geometry' || requested === 'all' ? requested : 'off';
+  await tracker.init(trackerConfigFrom({ ...DEFAULT_SETTINGS, maxFaces: 2 }, features));
   let n = 0;
   // Fetch frame i+1 and post result i-1 while frame i is tracked: the worker never waits on I/O.
   let next = fetchFrame();

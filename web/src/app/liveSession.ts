@@ -6,7 +6,7 @@
 import type { Character } from '../characters/types';
 import { DEFAULT_RIG_SETTINGS, type RigSettings } from '../characters/rig';
 import type { FrameSource } from '../capture/frameSource';
-import type { FrameResult, PipelineMode } from '../inference/frameResult';
+import type { FeatureMode, FrameResult, PipelineMode } from '../inference/frameResult';
 import type { FaceSelection, TrackerConfig } from '../inference/protocol';
 import { StageStats, type StageSummary } from '../inference/stageStats';
 import { TrackerClient, type TrackerStatus } from '../inference/trackerClient';
@@ -37,7 +37,7 @@ export function rigSettingsFrom(s: Settings): RigSettings {
   };
 }
 
-export function trackerConfigFrom(s: Settings): TrackerConfig {
+export function trackerConfigFrom(s: Settings, features: FeatureMode = 'off'): TrackerConfig {
   return {
     modelUrl: MODELS.faceLandmarker.url,
     wasmBaseUrl: MEDIAPIPE_WASM_BASE,
@@ -45,6 +45,7 @@ export function trackerConfigFrom(s: Settings): TrackerConfig {
     maxFaces: s.maxFaces,
     faceSelection: s.faceSelection as FaceSelection,
     rig: rigSettingsFrom(s),
+    features,
   };
 }
 

@@ -22,7 +22,7 @@ let scratch: OffscreenCanvasRenderingContext2D | null = null;
  * coordinates — the canvas convention, so the matrix goes to setTransform unchanged). Bilinear.
  * Reuses one module-level canvas: call from one thread at a time (the worker).
  */
-export function makeCrop(source: CanvasImageSource & { width: number; height: number }, matrixPxToCrop: AffinePxToCrop): GreyCrop {
+export function makeCrop(source: CanvasImageSource, matrixPxToCrop: AffinePxToCrop): GreyCrop {
   if (!scratch) {
     const ctx = new OffscreenCanvas(CROP_SIZE_PX, CROP_SIZE_PX).getContext('2d', { willReadFrequently: true });
     if (!ctx) throw new Error('OffscreenCanvas 2d context unavailable');

@@ -5,6 +5,7 @@
  */
 import type { HeadPoseCamera } from '../geometry/pose';
 import type { RigFrame } from '../characters/types';
+import type { FeatureFailure, FeatureSuccess } from '../features';
 
 /** Per-stage wall time, milliseconds. Stages that did not run are absent. */
 export interface StageTimings {
@@ -18,12 +19,20 @@ export interface StageTimings {
   poseMs?: number;
   /** Calibration, smoothing and rig channels. */
   rigMs?: number;
+  /** Normalisation, geometric features and (mode 'all') the crop with HoG/LBP. */
+  featuresMs?: number;
   /** Everything the worker did for this frame. */
   workerMs?: number;
 }
 
 /** Pipeline variant: everything, or the landmarker alone (the benchmark's baseline). */
 export type PipelineMode = 'full' | 'landmarksOnly';
+
+/**
+ * Which recogniser features the worker computes: none (nothing needs them yet), the geometric
+ * blocks (eq5, mesh, blendshapes), or all of them including the crop's HoG and LBP.
+ */
+export type FeatureMode = 'off' | 'geometry' | 'all';
 
 export interface FrameResult {
   readonly frameId: number;
@@ -47,6 +56,8 @@ export interface FrameResult {
   readonly headPose: HeadPoseCamera | null;
   /** Normalised bounding boxes [x0, y0, x1, y1] of every face found, for the overlay. */
   readonly faceBoxes: readonly (readonly [number, number, number, number])[];
+  /** Recogniser features of the chosen face (null when off, in landmarksOnly mode, or with no face). */
+  readonly features: FeatureSuccess | FeatureFailure | null;
   /** Calibrated, smoothed character channels (absent in landmarksOnly mode). */
   readonly rig: RigFrame | null;
   readonly timings: StageTimings;

@@ -1,3 +1,5 @@
+import fs from 'node:fs';
+import path from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { DEFAULT_RIG_SETTINGS } from '../characters/rig';
 import { BLENDSHAPE_COUNT, blendshapeIndex } from '../geometry/blendshapes';
@@ -100,5 +102,55 @@ describe('processFrame', () => {
 describe('nextTimestamp', () => {
   it('passes increasing time through untouched', () => {
     expect(nextTimestamp({ ...INITIAL_PIPELINE_STATE, lastTimestampMs: 10 }, 20)).toEqual({ timestampMs: 20, offsetMs: 0 });
+  });
+});
+
+describe('processFrame features', () => {
+  // A real face (the fixture's astronaut), recorded once for the shared feature vectors.
+  const rec = JSON.parse(
+    fs.readFileSync(path.resolve(import.meta.dirname, '../../../tests/vectors/astronaut_landmarks.json'), 'utf8'),
+  ) as { image_width_px: number; image_height_px: number; landmarks_normalized: number[][]; blendshapes: number[] };
+  const lm = Float32Array.from(rec.landmarks_normalized.flat());
+  const bs = Float32Array.from(rec.blendshapes);
+  const src: LandmarkSource = { detect: () => ({ landmarks: [lm], blendshapes: [bs], matrices: [composeFaceMatrix({ yawRad: 0, pitchRad: 0, rollRad: 0, translationCm: [0, 0, -50] })] }) };
+  const img = { width: rec.image_width_px, height: rec.image_height_px } as ImageData;
+  const frame = (features: 'off' | 'geometry' | 'all') => ({ ...input(0, 0), image: img, features });
+
+  it('computes nothing when features are off (the default)', () => {
+    const [, r] = processFrame(INITIAL_PIPELINE_STATE, frame('off'), { landmarker: src });
+    expect(r.features).toBeNull();
+    expect(r.timings.featuresMs).toBeUndefined();
+  });
+
+  it('computes the geometric blocks and the blendshapes in geometry mode', () => {
+    const [, r] = processFrame(INITIAL_PIPELINE_STATE, frame('geometry'), { landmarker: src });
+    expect(r.features?.ok).toBe(true);
+    if (!r.features?.ok) return;
+    expect(r.features.blocks.eq5).toHaveLength(10);
+    expect(r.features.blocks.blendshapes).toHaveLength(52);
+    expect(r.features.blocks.hog).toBeUndefined();
+  });
+
+  it('adds HoG and LBP from the crop in all mode, using the matrix from normalisation', () => {
+    const matrices: number[][] = [];
+    const makeCrop = (_i: unknown, m: Float64Array) => {
+      matrices.push(Array.from(m));
+      return new Uint8Array(100 * 100).fill(128);
+    };
+    const [, r] = processFrame(INITIAL_PIPELINE_STATE, frame('all'), { landmarker: src, makeCrop });
+    expect(matrices).toHaveLength(1);
+    expect(r.features?.ok && r.features.blocks.hog && r.features.blocks.lbp).toBeTruthy();
+  });
+
+  it('reports why features failed instead of producing NaN', () => {
+    const flat = new Float32Array(lm);
+    // Collapse every point onto one: zero inter-ocular distance.
+    for (let i = 0; i < flat.length; i += 3) {
+      flat[i] = 0.5;
+      flat[i + 1] = 0.5;
+    }
+    const degenerate: LandmarkSource = { detect: () => ({ landmarks: [flat], blendshapes: [bs], matrices: [] }) };
+    const [, r] = processFrame(INITIAL_PIPELINE_STATE, frame('geometry'), { landmarker: degenerate });
+    expect(r.features).toEqual({ ok: false, reason: 'degenerate_eyes' });
   });
 });

@@ -8,7 +8,8 @@ import { BLENDSHAPE_COUNT } from '../geometry/blendshapes';
 import { LANDMARK_COUNT } from '../geometry/landmarkGroups';
 import { decomposeFaceMatrix } from '../geometry/pose';
 import { landmarkBox, selectFace } from './faceSelection';
-import type { FrameResult, PipelineMode, StageTimings } from './frameResult';
+import type { FeatureMode, FrameResult, PipelineMode, StageTimings } from './frameResult';
+import { extractFeatures, normalizeFace, type AffinePxToCrop, type FeatureFailure, type FeatureSuccess, type GreyCrop, type NormalizedPoint } from '../features';
 import type { FaceSelection } from './protocol';
 
 /** What the landmarker reports for one frame, every face. */
@@ -34,6 +35,14 @@ export interface LandmarkSource {
   detect(image: FrameImage, timestampMs: number): RawFaces;
 }
 
+/** Makes the 100×100 grey face crop (a canvas in the worker; absent in Node tests). */
+export type CropMaker = (image: FrameImage, matrixPxToCrop: AffinePxToCrop) => GreyCrop;
+
+export interface PipelineModels {
+  readonly landmarker: LandmarkSource;
+  readonly makeCrop?: CropMaker;
+}
+
 export interface PipelineState {
   /** Last timestamp handed to the landmarker; the next must be greater (VIDEO mode requires it). */
   readonly lastTimestampMs: number;
@@ -55,6 +64,8 @@ export interface FrameInput {
   readonly mode: PipelineMode;
   readonly faceSelection: FaceSelection;
   readonly rigSettings: RigSettings;
+  /** Recogniser features to compute (default off). */
+  readonly features?: FeatureMode;
   /** Timings measured before the worker got the frame (capture, queue). */
   readonly timings?: StageTimings;
 }
@@ -73,7 +84,25 @@ export function nextTimestamp(state: PipelineState, sourceTimestampMs: number): 
 
 const now = () => performance.now();
 
-export function processFrame(state: PipelineState, input: FrameInput, models: { landmarker: LandmarkSource }): [PipelineState, FrameResult] {
+/** The recogniser's feature blocks for one face (see features/): geometry always, appearance on request. */
+export function faceFeatures(
+  image: FrameImage,
+  landmarks: Float32Array,
+  blendshapes: Float32Array | null,
+  widthPx: number,
+  heightPx: number,
+  mode: Exclude<FeatureMode, 'off'>,
+  makeCrop: CropMaker | undefined,
+): FeatureSuccess | FeatureFailure {
+  const points: NormalizedPoint[] = [];
+  for (let i = 0; i + 2 < landmarks.length; i += 3) points.push({ x: landmarks[i], y: landmarks[i + 1], z: landmarks[i + 2] });
+  const frame = normalizeFace(points, widthPx, heightPx);
+  if (!frame.ok) return frame;
+  const crop = mode === 'all' && makeCrop ? makeCrop(image, frame.matrixPxToCrop) : null;
+  return extractFeatures(frame, blendshapes, crop);
+}
+
+export function processFrame(state: PipelineState, input: FrameInput, models: PipelineModels): [PipelineState, FrameResult] {
   const { timestampMs, offsetMs } = nextTimestamp(state, input.sourceTimestampMs);
   const { width, height } = imageSize(input.image);
   const aspect = height > 0 ? width / height : 1;
@@ -108,11 +137,19 @@ export function processFrame(state: PipelineState, input: FrameInput, models: { 
   }
   const t3 = now();
 
+  const featureMode = input.features ?? 'off';
+  const features =
+    input.mode === 'full' && featureMode !== 'off' && landmarks
+      ? faceFeatures(input.image, landmarks, blendshapes, width, height, featureMode, models.makeCrop)
+      : null;
+  const t4 = now();
+
   const timings: StageTimings = {
     ...input.timings,
     landmarksMs: t1 - t0,
     poseMs: t2 - t1,
     ...(input.mode === 'full' ? { rigMs: t3 - t2 } : {}),
+    ...(features ? { featuresMs: t4 - t3 } : {}),
   };
   const result: FrameResult = {
     frameId: input.frameId,
@@ -128,6 +165,7 @@ export function processFrame(state: PipelineState, input: FrameInput, models: { 
     transformMatrix: matrix,
     headPose,
     faceBoxes: boxes,
+    features,
     rig,
     timings,
   };

@@ -3,7 +3,7 @@
  * are checked by the compiler (no `any` in the protocol).
  */
 import type { RigSettings } from '../characters/rig';
-import type { FrameResult, PipelineMode } from './frameResult';
+import type { FeatureMode, FrameResult, PipelineMode } from './frameResult';
 
 /** Landmarker delegate: CPU by default; GPU is opt-in because headless/GPU-less browsers emulate it slowly. */
 export type Delegate = 'CPU' | 'GPU';
@@ -21,11 +21,13 @@ export interface TrackerConfig {
   readonly maxFaces: number;
   readonly faceSelection: FaceSelection;
   readonly rig: RigSettings;
+  /** Recogniser features computed per frame ('off' until something uses them). */
+  readonly features: FeatureMode;
 }
 
 export type ToWorker =
   | { readonly type: 'init'; readonly config: TrackerConfig }
-  | { readonly type: 'configure'; readonly faceSelection: FaceSelection; readonly rig: RigSettings }
+  | { readonly type: 'configure'; readonly faceSelection: FaceSelection; readonly rig: RigSettings; readonly features: FeatureMode }
   | {
       readonly type: 'frame';
       readonly frameId: number;

@@ -17,6 +17,7 @@ const result = (over: Partial<FrameResult> = {}): FrameResult => ({
   transformMatrix: new Float32Array(16),
   headPose: { yawRad: 0.1, pitchRad: 0.2, rollRad: 0.3, translationCm: [1, 2, -40], scale: 1 },
   faceBoxes: [[0, 0, 1, 1]],
+  features: null,
   rig: restRig({ jawOpen: 0.123456789 }),
   timings: { landmarksMs: 31.2 },
   ...over,

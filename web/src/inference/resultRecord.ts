@@ -35,6 +35,14 @@ export function toRecord(frameIndex: number, r: FrameResult) {
         }
       : null,
     transformMatrix: r.transformMatrix ? Array.from(r.transformMatrix, (v) => round(v)) : null,
+    // Feature blocks by name, or the reason extraction failed; absent when features were off.
+    ...(r.features
+      ? {
+          features: r.features.ok
+            ? Object.fromEntries(Object.entries(r.features.blocks).map(([k, v]) => [k, Array.from(v as Float64Array, (x) => round(x))]))
+            : { error: r.features.reason },
+        }
+      : {}),
     rig,
   };
 }

@@ -3,8 +3,9 @@
  * The tracking worker: owns the landmarker and the pipeline state; one frame in flight (the main
  * thread sends the next frame only after this one's result). Every frame image is closed on every path.
  */
+import { makeCrop } from '../features/crop';
 import { createMediaPipeLandmarker } from './landmarker';
-import { INITIAL_PIPELINE_STATE, clearRestPose, imageSize, processFrame, setRestPose, startNewSource, type LandmarkSource, type PipelineState } from './pipeline';
+import { INITIAL_PIPELINE_STATE, clearRestPose, imageSize, processFrame, setRestPose, startNewSource, type CropMaker, type LandmarkSource, type PipelineState } from './pipeline';
 import type { FromWorker, ToWorker, TrackerConfig } from './protocol';
 
 declare const self: DedicatedWorkerGlobalScope;
@@ -17,6 +18,12 @@ console.error = (...args: unknown[]) => {
   if (/^(INFO:|I\d{4} )/.test(first)) console.debug(...args);
   else if (/^(WARNING:|W\d{4} )/.test(first)) console.warn(...args);
   else consoleError(...args);
+};
+
+/** Frames reach the worker as ImageBitmap or VideoFrame, both drawable on the crop canvas. */
+const cropFromFrame: CropMaker = (image, matrix) => {
+  if (image instanceof ImageData) throw new Error('the worker receives frames as ImageBitmap or VideoFrame');
+  return makeCrop(image, matrix);
 };
 
 let landmarker: (LandmarkSource & { close(): void }) | null = null;
@@ -49,7 +56,7 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
       return;
     }
     case 'configure':
-      if (config) config = { ...config, faceSelection: msg.faceSelection, rig: msg.rig };
+      if (config) config = { ...config, faceSelection: msg.faceSelection, rig: msg.rig, features: msg.features };
       return;
     case 'newSource':
       state = startNewSource(state);
@@ -84,9 +91,10 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
             mode: msg.mode,
             faceSelection: config.faceSelection,
             rigSettings: config.rig,
+            features: config.features,
             timings: { captureMs: msg.captureMs, queueMs },
           },
-          { landmarker },
+          { landmarker, makeCrop: cropFromFrame },
         );
         state = next;
         const timings = { ...result.timings, workerMs: performance.now() - startMs };

@@ -4,7 +4,7 @@
  * remembered, and it is sent the moment the worker frees up — so the worker never idles waiting
  * for the camera's next frame, and every older frame is dropped.
  */
-import type { FrameResult, PipelineMode } from './frameResult';
+import type { FeatureMode, FrameResult, PipelineMode } from './frameResult';
 import type { FaceSelection, FromWorker, ToWorker, TrackerConfig } from './protocol';
 import type { RigSettings } from '../characters/rig';
 
@@ -109,8 +109,8 @@ export class TrackerClient {
     return new Promise((resolve, reject) => this.readyWaiters.push({ resolve, reject }));
   }
 
-  configure(faceSelection: FaceSelection, rig: RigSettings) {
-    this.post({ type: 'configure', faceSelection, rig });
+  configure(faceSelection: FaceSelection, rig: RigSettings, features: FeatureMode = 'off') {
+    this.post({ type: 'configure', faceSelection, rig, features });
   }
 
   newSource() {
