@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import AsyncIterator
-from contextlib import asynccontextmanager
+from contextlib import asynccontextmanager, closing
 
 from fastapi import FastAPI
 from starlette.middleware.gzip import DEFAULT_EXCLUDED_CONTENT_TYPES, GZipMiddleware
@@ -14,6 +14,8 @@ from server.api import create_api
 from server.headers import SecurityHeadersMiddleware
 from server.logs import RequestLogMiddleware, log_event
 from server.settings import Settings
+from server.storage import sweep_leftovers
+from server.training import JobRunner
 from server.web import WebApp
 
 log = logging.getLogger("mimic.server")
@@ -31,6 +33,10 @@ def create_app(settings: Settings) -> FastAPI:
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[dict]:
         version = db.migrate(settings.db_path)
+        with closing(db.connect(settings.db_path)) as conn:
+            interrupted = JobRunner.fail_interrupted(conn)
+            swept = sweep_leftovers(settings.data_dir, conn)
+        jobs = JobRunner(settings.data_dir, settings.db_path, settings.training_function, settings.training_workers)
         log_event(
             log,
             "mimic started",
@@ -39,9 +45,14 @@ def create_app(settings: Settings) -> FastAPI:
             db_path=str(settings.db_path),
             web_built=(settings.web_dist / "index.html").is_file(),
             settings=settings.model_dump(mode="json"),
+            interrupted_jobs=interrupted,
+            swept_files=len(swept),
         )
-        # Lifespan state is copied into every request's scope, the mounted /api app included.
-        yield {"settings": settings, "db_path": settings.db_path}
+        try:
+            # Lifespan state is copied into every request's scope, the mounted /api app included.
+            yield {"settings": settings, "db_path": settings.db_path, "jobs": jobs}
+        finally:
+            jobs.close()
         log_event(log, "mimic stopped")
 
     app = FastAPI(title="Mimic", version=__version__, lifespan=lifespan, docs_url=None, redoc_url=None, openapi_url=None)

@@ -44,6 +44,66 @@ MIGRATIONS: tuple[Migration, ...] = (
             "INSERT INTO meta (key, value) VALUES ('created_at', strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
         ),
     ),
+    Migration(
+        2,
+        "custom expressions: sets, expressions, recordings, trained models, training jobs",
+        (
+            # AUTOINCREMENT so an id is never reused: a deleted recording's id must not come back
+            # naming another recording's data in a client that still holds the old one.
+            "CREATE TABLE expression_sets ("
+            " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+            " name TEXT NOT NULL,"
+            " feature_blocks TEXT NOT NULL,"  # JSON list of recognition.features block names
+            " feature_schema_version INTEGER NOT NULL,"
+            " current_model_id INTEGER REFERENCES models (id) ON DELETE SET NULL,"
+            " created_at TEXT NOT NULL, updated_at TEXT NOT NULL) STRICT",
+            "CREATE TABLE expressions ("
+            " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+            " set_id INTEGER NOT NULL REFERENCES expression_sets (id) ON DELETE CASCADE,"
+            " name TEXT NOT NULL,"
+            " is_neutral INTEGER NOT NULL DEFAULT 0 CHECK (is_neutral IN (0, 1)),"
+            " created_at TEXT NOT NULL) STRICT",
+            # Names compare case-insensitively so "Wink" and "wink" cannot both be labels.
+            "CREATE UNIQUE INDEX expressions_set_name ON expressions (set_id, name COLLATE NOCASE)",
+            "CREATE UNIQUE INDEX expressions_one_neutral ON expressions (set_id) WHERE is_neutral = 1",
+            "CREATE TABLE recordings ("
+            " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+            " expression_id INTEGER NOT NULL REFERENCES expressions (id) ON DELETE CASCADE,"
+            " file TEXT NOT NULL UNIQUE,"  # relative to data_dir
+            " frame_count INTEGER NOT NULL,"
+            " has_landmarks INTEGER NOT NULL, has_crops INTEGER NOT NULL,"
+            " duration_ms REAL NOT NULL,"
+            " sha256 TEXT NOT NULL,"  # of the canonical content, not the file bytes
+            " size_bytes INTEGER NOT NULL,"
+            " created_at TEXT NOT NULL, updated_at TEXT NOT NULL) STRICT",
+            "CREATE INDEX recordings_expression ON recordings (expression_id)",
+            "CREATE TABLE models ("
+            " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+            " set_id INTEGER NOT NULL REFERENCES expression_sets (id) ON DELETE CASCADE,"
+            " version INTEGER NOT NULL,"
+            " file TEXT NOT NULL UNIQUE, meta_file TEXT NOT NULL UNIQUE,"
+            " labels TEXT NOT NULL,"  # JSON list, neutral first
+            " feature_schema TEXT NOT NULL, feature_schema_version INTEGER NOT NULL,"
+            " training_data_hash TEXT NOT NULL, code_version TEXT NOT NULL,"
+            " sha256 TEXT NOT NULL, size_bytes INTEGER NOT NULL,"
+            " job_id INTEGER REFERENCES training_jobs (id) ON DELETE SET NULL,"
+            " created_at TEXT NOT NULL,"
+            " UNIQUE (set_id, version)) STRICT",
+            "CREATE TABLE training_jobs ("
+            " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+            " set_id INTEGER NOT NULL REFERENCES expression_sets (id) ON DELETE CASCADE,"
+            " status TEXT NOT NULL CHECK (status IN ('queued', 'running', 'succeeded', 'failed')),"
+            " progress REAL NOT NULL DEFAULT 0,"
+            " stage TEXT NOT NULL,"
+            " error TEXT,"
+            " training_data_hash TEXT NOT NULL,"
+            " config TEXT NOT NULL,"  # JSON: the inputs the worker was given
+            " worker_pid INTEGER,"
+            " model_id INTEGER REFERENCES models (id) ON DELETE SET NULL,"
+            " created_at TEXT NOT NULL, started_at TEXT, finished_at TEXT) STRICT",
+            "CREATE INDEX training_jobs_set ON training_jobs (set_id)",
+        ),
+    ),
 )
 
 SCHEMA_VERSION = MIGRATIONS[-1].version

@@ -26,7 +26,14 @@ _FIELD_SOURCES = {
     "log_level": "--log-level / MIMIC_LOG_LEVEL",
     "log_format": "--log-format / MIMIC_LOG_FORMAT",
     "allow_remote": "--allow-remote / MIMIC_ALLOW_REMOTE",
+    "max_upload_bytes": "MIMIC_MAX_UPLOAD_BYTES",
+    "max_import_bytes": "MIMIC_MAX_IMPORT_BYTES",
+    "training_workers": "MIMIC_TRAINING_WORKERS",
+    "min_frames_per_expression": "MIMIC_MIN_FRAMES_PER_EXPRESSION",
+    "training_function": "MIMIC_TRAINING_FUNCTION",
 }
+
+DEFAULT_TRAINING_FUNCTION = "recognition.classify.train:train_expression_model"
 
 
 def is_loopback_host(host: str) -> bool:
@@ -58,6 +65,21 @@ class Settings(BaseSettings):
     log_level: Literal["DEBUG", "INFO", "WARNING", "ERROR"] = "INFO"
     log_format: Literal["json", "text"] = "json"
     allow_remote: bool = Field(False, description="Explicit opt-in to listen on a non-loopback host.")
+    max_upload_bytes: int = Field(
+        64 * 1024**2, ge=1024, description="Largest request body (a recording upload); bigger ones get 413."
+    )
+    max_import_bytes: int = Field(
+        512 * 1024**2, ge=1024, description="Largest expression-set import file; bigger ones get 413."
+    )
+    training_workers: int = Field(2, ge=1, le=64, description="Training jobs that may run at once, one process each.")
+    min_frames_per_expression: int = Field(
+        10, ge=1, description="Frames every expression (neutral included) needs before a set can be trained."
+    )
+    training_function: str = Field(
+        DEFAULT_TRAINING_FUNCTION,
+        pattern=r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$",
+        description="'module:function' a training worker calls; same signature as train_expression_model.",
+    )
 
     @field_validator("host")
     @classmethod

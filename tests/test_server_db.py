@@ -39,11 +39,12 @@ def test_migration_versions_are_contiguous_from_one():
 def test_failing_migration_leaves_previous_schema_intact(tmp_path):
     path = tmp_path / "mimic.sqlite3"
     db.migrate(path)
-    broken = db.Migration(2, "half-applied on purpose", ("CREATE TABLE added (x INTEGER)", "NOT SQL"))
+    # One past the latest real migration, so the test keeps working as migrations are appended.
+    broken = db.Migration(db.SCHEMA_VERSION + 1, "half-applied on purpose", ("CREATE TABLE added (x INTEGER)", "NOT SQL"))
     with pytest.raises(db.DatabaseError, match="cannot open or migrate"):
         db.migrate(path, (*db.MIGRATIONS, broken))
     with closing(db.connect(path)) as conn:
-        assert db.schema_version(conn) == 1
+        assert db.schema_version(conn) == db.SCHEMA_VERSION
         tables = {row[0] for row in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
         assert "added" not in tables  # the first statement was rolled back with the failing one
 

@@ -7,12 +7,15 @@ Add a feature by writing ``server/api/<feature>.py`` with an ``APIRouter`` and i
 from __future__ import annotations
 
 from fastapi import FastAPI
+from fastapi.exceptions import RequestValidationError
+from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.requests import Request
 from starlette.responses import JSONResponse
 from starlette.types import Receive, Scope, Send
 
 from server import __version__
-from server.api import health
+from server.api import expressions, health, training
+from server.api.errors import BodyLimitMiddleware, http_error_handler, validation_error_handler
 
 
 async def _no_such_endpoint(scope: Scope, receive: Receive, send: Send) -> None:
@@ -24,7 +27,20 @@ async def _no_such_endpoint(scope: Scope, receive: Receive, send: Send) -> None:
 def create_api() -> FastAPI:
     """Build the /api sub-application with every router included."""
     # Swagger UI and ReDoc load scripts from a CDN, which the CSP (rightly) blocks; the schema stays.
-    api = FastAPI(title="Mimic API", version=__version__, docs_url=None, redoc_url=None, openapi_url="/openapi.json")
+    # One schema per model for requests and responses alike, so generated client types stay simple.
+    api = FastAPI(
+        title="Mimic API",
+        version=__version__,
+        docs_url=None,
+        redoc_url=None,
+        openapi_url="/openapi.json",
+        separate_input_output_schemas=False,
+    )
     api.include_router(health.router)
+    api.include_router(expressions.router)
+    api.include_router(training.router)
+    api.add_exception_handler(RequestValidationError, validation_error_handler)
+    api.add_exception_handler(StarletteHTTPException, http_error_handler)
+    api.add_middleware(BodyLimitMiddleware)
     api.router.default = _no_such_endpoint
     return api

@@ -38,7 +38,7 @@ def _can_write(folder: Path) -> bool:
         return False
 
 
-@router.get("/health", response_model=Health)
+@router.get("/health", response_model=Health, operation_id="getHealth")
 def health(db: Db, settings: AppSettings, response: Response) -> Health:
     """Report version, schema version, and whether data can be saved; 503 when it cannot."""
     writable = _can_write(settings.data_dir)

@@ -1,0 +1,341 @@
+"""Training jobs: each runs in its own spawned worker process; the server only supervises and stores.
+
+Why a process per job rather than a ``ProcessPoolExecutor``: a pool whose worker dies (killed, out
+of memory) is broken for every other job; here a dead worker fails only its own job. A thread pool
+of ``training_workers`` supervisor threads bounds how many run at once; the rest wait as 'queued'.
+
+The worker gets file paths and hashes, loads the recordings itself, calls the training function
+named by ``Settings.training_function`` and sends the model JSON back over a pipe. Only the
+supervisor writes: progress into the job row, then the model file and its sidecar (atomic
+write-then-rename) and one transaction that adds the model row, makes it the set's current model
+and marks the job succeeded. A worker that dies before that leaves nothing behind in the models
+folder, and the set's previous model untouched.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import inspect
+import json
+import logging
+import multiprocessing
+import os
+import signal
+import threading
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
+from contextlib import closing
+from pathlib import Path
+from typing import Any
+
+from server import db
+from server.storage import MODELS_DIR, atomic_write, code_version, dumps, new_file_name, now_iso, remove_quietly
+
+log = logging.getLogger("mimic.training")
+
+POLL_S = 0.25  # how often a supervisor checks its worker when no message arrives
+# Fractions of the progress bar for the coarse stages around the training call.
+P_STARTED, P_LOADED, P_TRAINED, P_SAVED = 0.02, 0.1, 0.9, 1.0
+
+
+def load_function(path: str) -> Callable[..., Any]:
+    """Import ``'module:function'``."""
+    module, _, name = path.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def _worker_main(conn: Any, function_path: str, payload: dict[str, Any]) -> None:
+    """Entry point of the spawned worker: load, train, send the model JSON (or the error) back."""
+    # Training is CPU-bound for seconds; keep the server process and the browser responsive.
+    try:
+        os.nice(5)
+    except (AttributeError, OSError):
+        pass
+
+    def progress(fraction: float, stage: str) -> None:
+        conn.send(("progress", float(fraction), str(stage)))
+
+    try:
+        import numpy as np
+
+        from recognition.classify.model import model_to_json
+        from recognition.classify.train import LabelledRecording, TrainConfig
+        from server.storage import load_recording
+
+        progress(P_STARTED, "loading recordings")
+        recordings = []
+        for item in payload["recordings"]:
+            try:
+                rec = load_recording(Path(payload["dataDir"]) / item["file"])
+            except FileNotFoundError:
+                raise RuntimeError(
+                    f"recording {item['id']} was deleted or retaken while training; start training again"
+                ) from None
+            if rec.sha256() != item["sha256"]:
+                raise RuntimeError(f"recording {item['id']} changed while training; start training again")
+            x = rec.features(payload["blocks"])
+            recordings.append(LabelledRecording(np.asarray(x), [item["label"]] * x.shape[0]))
+        train = load_function(function_path)
+        kwargs: dict[str, Any] = {
+            "feature_schema": payload["featureSchema"],
+            "neutral_label": payload["neutralLabel"],
+            "config": TrainConfig(seed=payload["seed"]),
+        }
+        # train_expression_model has no progress hook yet; a training function that takes one gets it.
+        if "progress" in inspect.signature(train).parameters:
+            span = P_TRAINED - P_LOADED
+            kwargs["progress"] = lambda f, stage="training": progress(P_LOADED + span * min(max(f, 0.0), 1.0), stage)
+        progress(P_LOADED, "training ensembles and fitting the HMM")
+        model = train(recordings, **kwargs)
+        progress(P_TRAINED, "sending the model to the server")
+        conn.send(("result", model_to_json(model)))
+    except BaseException as exc:  # noqa: BLE001 - everything must reach the job record, not stderr only
+        try:
+            conn.send(("error", f"{type(exc).__name__}: {exc}"))
+        except Exception:
+            pass
+    finally:
+        conn.close()
+
+
+def _describe_exit(code: int | None) -> str:
+    if code is None:
+        return "no exit status"
+    if code < 0:
+        try:
+            return f"signal {signal.Signals(-code).name}"
+        except ValueError:
+            return f"signal {-code}"
+    return f"exit code {code}"
+
+
+class JobRunner:
+    """Runs training jobs in worker processes, at most ``max_workers`` at once."""
+
+    def __init__(self, data_dir: Path, db_path: Path, function_path: str, max_workers: int) -> None:
+        self.data_dir = data_dir
+        self.db_path = db_path
+        self.function_path = function_path
+        self._pool = ThreadPoolExecutor(max_workers=max_workers, thread_name_prefix="mimic-train")
+        self._lock = threading.Lock()
+        self._futures: dict[int, Future] = {}
+        self._processes: dict[int, multiprocessing.process.BaseProcess] = {}
+        self._closing = False
+        self._context = multiprocessing.get_context("spawn")  # fork would copy the server's threads and sockets
+
+    # --- lifecycle ------------------------------------------------------------------------------
+
+    @staticmethod
+    def fail_interrupted(conn) -> int:
+        """Mark jobs a previous server run left queued or running as failed; returns how many."""
+        with db.transaction(conn):
+            return conn.execute(
+                "UPDATE training_jobs SET status = 'failed', worker_pid = NULL, finished_at = ?,"
+                " error = 'the server stopped before this job finished; nothing was saved, start training again'"
+                " WHERE status IN ('queued', 'running')",
+                (now_iso(),),
+            ).rowcount
+
+    def submit(self, job_id: int) -> None:
+        """Queue a job already recorded as 'queued'."""
+        with self._lock:
+            if self._closing:
+                raise RuntimeError("the server is shutting down")
+            self._futures[job_id] = self._pool.submit(self._run, job_id)
+
+    def stop_jobs(self, job_ids: list[int]) -> None:
+        """Stop these jobs' workers (their set is being deleted); queued ones never start."""
+        with self._lock:
+            for job_id in job_ids:
+                future = self._futures.get(job_id)
+                if future is not None:
+                    future.cancel()
+                process = self._processes.get(job_id)
+                if process is not None and process.is_alive():
+                    process.terminate()
+
+    def close(self) -> None:
+        """Fail queued jobs, stop running workers, and wait for the supervisors to record it."""
+        with self._lock:
+            self._closing = True
+            cancelled = [job_id for job_id, future in self._futures.items() if future.cancel()]
+            for process in self._processes.values():
+                if process.is_alive():
+                    process.terminate()
+        for job_id in cancelled:
+            self._finish_failed(job_id, "the server stopped before this job started; start training again")
+        self._pool.shutdown(wait=True)
+
+    # --- one job --------------------------------------------------------------------------------
+
+    def _update(self, job_id: int, sql: str, params: tuple) -> None:
+        with closing(db.connect(self.db_path)) as conn, db.transaction(conn):
+            conn.execute(f"UPDATE training_jobs SET {sql} WHERE id = ?", (*params, job_id))
+
+    def _finish_failed(self, job_id: int, message: str) -> None:
+        self._update(
+            job_id,
+            "status = 'failed', error = ?, worker_pid = NULL, finished_at = ?",
+            (message, now_iso()),
+        )
+        log.warning("training job failed", extra={"fields": {"job_id": job_id, "error": message}})
+
+    def _run(self, job_id: int) -> None:
+        try:
+            self._supervise(job_id)
+        except Exception as exc:  # the job must end in a final state whatever went wrong here
+            log.exception("training supervisor crashed")
+            self._finish_failed(job_id, f"internal error while supervising the worker: {type(exc).__name__}: {exc}")
+        finally:
+            with self._lock:
+                self._futures.pop(job_id, None)
+                self._processes.pop(job_id, None)
+
+    def _supervise(self, job_id: int) -> None:
+        with closing(db.connect(self.db_path)) as conn:
+            row = conn.execute("SELECT status, config FROM training_jobs WHERE id = ?", (job_id,)).fetchone()
+        if row is None or row["status"] != "queued":
+            return  # its set was deleted meanwhile
+        payload = {**json.loads(row["config"]), "dataDir": str(self.data_dir)}
+
+        receiver, sender = self._context.Pipe(duplex=False)
+        process = self._context.Process(
+            target=_worker_main, args=(sender, self.function_path, payload), name=f"mimic-train-{job_id}", daemon=True
+        )
+        with self._lock:
+            if self._closing:
+                self._finish_failed(job_id, "the server stopped before this job started; start training again")
+                return
+            process.start()
+            self._processes[job_id] = process
+        sender.close()  # so the receiver sees EOF as soon as the worker is gone
+        self._update(
+            job_id,
+            "status = 'running', worker_pid = ?, started_at = ?, stage = 'starting the worker process', progress = 0",
+            (process.pid, now_iso()),
+        )
+        stage, result, error = "starting the worker process", None, None
+        with receiver:
+            while True:
+                try:
+                    if not receiver.poll(POLL_S):
+                        if not process.is_alive() and not receiver.poll(0):
+                            break
+                        continue
+                    kind, *body = receiver.recv()
+                except (EOFError, OSError):
+                    break
+                if kind == "progress":
+                    fraction, stage = body
+                    self._update(job_id, "progress = ?, stage = ?", (fraction, stage))
+                elif kind == "result":
+                    result = body[0]
+                elif kind == "error":
+                    error = body[0]
+        process.join(timeout=10)
+        if result is not None:
+            self._store(job_id, payload, result)
+        elif error is not None:
+            self._finish_failed(job_id, f"training failed during {stage!r}: {error}; the set keeps its previous model")
+        elif self._closing:
+            self._finish_failed(job_id, "the server stopped during training; nothing was saved, start training again")
+        else:
+            self._finish_failed(
+                job_id,
+                f"the training worker (pid {process.pid}) died with {_describe_exit(process.exitcode)} during "
+                f"{stage!r}; nothing was saved and the set keeps its previous model",
+            )
+
+    def _store(self, job_id: int, payload: dict[str, Any], document: dict[str, Any]) -> None:
+        from recognition.classify.model import model_from_json
+
+        self._update(job_id, "progress = ?, stage = 'saving the model'", (0.95,))
+        model = model_from_json(document)  # never make a model current that a client cannot load
+        data = dumps(document)
+        created = now_iso()
+        metadata = {
+            "format": "mimic.expression-model-metadata",
+            "version": 1,
+            "labels": list(model.labels),
+            "featureSchema": model.feature_schema,
+            "featureSchemaVersion": payload["featureSchemaVersion"],
+            "featureBlocks": payload["blocks"],
+            "trainingDataHash": payload["trainingDataHash"],
+            "codeVersion": code_version(),
+            "modelSha256": hashlib.sha256(data).hexdigest(),
+            "createdAt": created,
+            "trainedWith": document.get("trainedWith", {}),
+        }
+        stored = store_model(self.data_dir, self.db_path, payload["setId"], data, metadata, job_id=job_id)
+        if stored is None:
+            return  # the set (and with it this job) was deleted during training
+        log.info("training job succeeded", extra={"fields": {"job_id": job_id, "model_id": stored}})
+
+
+def write_model_files(data_dir: Path, data: bytes, metadata: dict[str, Any]) -> tuple[str, str]:
+    """Write a model file and its sidecar atomically under fresh names; returns their relative paths."""
+    model_file = new_file_name(MODELS_DIR, ".json")
+    meta_file = model_file.removesuffix(".json") + ".meta.json"
+    try:
+        atomic_write(data_dir / model_file, data)
+        atomic_write(data_dir / meta_file, dumps(metadata))
+    except BaseException:
+        remove_quietly(data_dir, model_file, meta_file)
+        raise
+    return model_file, meta_file
+
+
+def insert_model(
+    conn, set_id: int, files: tuple[str, str], size: int, metadata: dict[str, Any], job_id: int | None
+) -> int:
+    """Add the model row (next version of the set) and make it current; call inside a transaction."""
+    version = conn.execute("SELECT coalesce(max(version), 0) + 1 FROM models WHERE set_id = ?", (set_id,)).fetchone()[0]
+    model_id = conn.execute(
+        "INSERT INTO models (set_id, version, file, meta_file, labels, feature_schema, feature_schema_version,"
+        " training_data_hash, code_version, sha256, size_bytes, job_id, created_at)"
+        " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+        (
+            set_id,
+            version,
+            *files,
+            json.dumps(metadata["labels"]),
+            json.dumps(metadata["featureSchema"]),
+            metadata["featureSchemaVersion"],
+            metadata["trainingDataHash"],
+            metadata["codeVersion"],
+            metadata["modelSha256"],
+            size,
+            job_id,
+            metadata["createdAt"],
+        ),
+    ).lastrowid
+    conn.execute("UPDATE expression_sets SET current_model_id = ?, updated_at = ? WHERE id = ?", (model_id, now_iso(), set_id))
+    return model_id
+
+
+def store_model(
+    data_dir: Path, db_path: Path, set_id: int, data: bytes, metadata: dict[str, Any], *, job_id: int | None
+) -> int | None:
+    """Store a trained model: files first, then one transaction that adds its row, makes it the set's
+    current model and (for a job) marks the job succeeded. Returns the model id, None if the set is gone.
+
+    On any failure the files are removed again, so a model is either fully stored or not at all.
+    """
+    files = write_model_files(data_dir, data, metadata)
+    try:
+        with closing(db.connect(db_path)) as conn, db.transaction(conn):
+            if conn.execute("SELECT 1 FROM expression_sets WHERE id = ?", (set_id,)).fetchone() is None:
+                remove_quietly(data_dir, *files)
+                return None
+            model_id = insert_model(conn, set_id, files, len(data), metadata, job_id)
+            if job_id is not None:
+                conn.execute(
+                    "UPDATE training_jobs SET status = 'succeeded', progress = 1, stage = 'done', model_id = ?,"
+                    " worker_pid = NULL, finished_at = ? WHERE id = ?",
+                    (model_id, now_iso(), job_id),
+                )
+            return model_id
+    except BaseException:
+        remove_quietly(data_dir, *files)
+        raise
