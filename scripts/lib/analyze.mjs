@@ -44,6 +44,9 @@ async function* frameStream(desc, { fps, ffmpeg }) {
 
 export const FEATURE_MODES = ['off', 'geometry', 'all'];
 
+/** Give up when no frame finishes for this long (model load included). */
+const STALL_MS = 60_000;
+
 /**
  * Analyze `input` into `outPath` (JSONL). Options: maxFrames, fps (image sequences, default 30),
  * features ('off' | 'geometry' | 'all': the recogniser's feature blocks in each record),
@@ -83,6 +86,7 @@ export async function analyze(input, outPath, { maxFrames = Infinity, fps = 30, 
     'POST /__batch/result': async (req, res) => {
       out.write(`${(await readBody(req)).toString('utf8')}\n`);
       written++;
+      lastProgress = Date.now();
       onProgress(written);
       res.writeHead(204);
       res.end();
@@ -100,12 +104,24 @@ export async function analyze(input, outPath, { maxFrames = Infinity, fps = 30, 
   });
   const t0 = Date.now();
   const browser = await launchChromium();
+  // A page or worker that dies must end the run with a message, never leave it waiting.
+  let lastProgress = Date.now();
+  const stall = setInterval(() => {
+    if (Date.now() - lastProgress > STALL_MS) finish.reject(new Error(`no frame finished for ${STALL_MS / 1000} s: the browser pipeline stalled`));
+  }, 1000);
   try {
     const page = browser.pages()[0] ?? (await browser.newPage());
     page.on('pageerror', (err) => finish.reject(new Error(`page error: ${err.message}`)));
+    page.on('crash', () => finish.reject(new Error('the browser page crashed (out of memory?)')));
+    browser.on('close', () => finish.reject(new Error('the browser closed unexpectedly')));
+    page.on('console', (m) => {
+      if (m.type() === 'error') process.stderr.write(`\n[page] ${m.text()}\n`);
+    });
     await page.goto(`${server.url}/batch.html?features=${features}`);
     await finished;
   } finally {
+    clearInterval(stall);
+    await frames.return(undefined);
     await browser.close();
     await server.close();
     await new Promise((r) => out.end(r));

@@ -44,17 +44,26 @@ export async function* decodeFrames(ffmpeg, file, { width, height }) {
   const exited = new Promise((resolve) => proc.on('close', resolve));
   let buf = Buffer.alloc(0);
   let index = 0;
-  for await (const chunk of proc.stdout) {
-    buf = buf.length ? Buffer.concat([buf, chunk]) : chunk;
-    while (buf.length >= frameBytes) {
-      const data = Buffer.from(buf.subarray(0, frameBytes));
-      buf = buf.subarray(frameBytes);
-      // showinfo prints before the frame is written; wait briefly if the pipes raced.
-      for (let i = 0; pts[index] === undefined && i < 200; i++) await new Promise((r) => setTimeout(r, 5));
-      yield { index, timestampMs: pts[index] ?? (index * 1000) / 30, data };
-      index++;
+  let finished = false;
+  try {
+    for await (const chunk of proc.stdout) {
+      buf = buf.length ? Buffer.concat([buf, chunk]) : chunk;
+      while (buf.length >= frameBytes) {
+        const data = Buffer.from(buf.subarray(0, frameBytes));
+        buf = buf.subarray(frameBytes);
+        // showinfo prints before the frame is written; wait briefly if the pipes raced.
+        for (let i = 0; pts[index] === undefined && i < 200; i++) await new Promise((r) => setTimeout(r, 5));
+        yield { index, timestampMs: pts[index] ?? (index * 1000) / 30, data };
+        index++;
+      }
     }
+    finished = true;
+  } finally {
+    // A consumer that stops early (--max-frames) must not leave ffmpeg blocked on a full pipe,
+    // which would keep the process alive forever.
+    if (!finished && proc.exitCode === null) proc.kill('SIGKILL');
   }
+  if (!finished) return;
   const code = await exited;
   if (code !== 0) throw new Error(`ffmpeg failed on ${file} (exit ${code}): ${stderrTail.split('\n').slice(-3).join(' ')}`);
 }
