@@ -12,6 +12,9 @@ ensurePlaywrightFfmpeg();
 run('node', ['scripts/fixture.mjs']);
 
 const suites = [
+  ['typecheck (tsc)', 'npx', ['tsc', '-p', 'web/tsconfig.json', '--noEmit']],
+  // The TS client types must match the server's OpenAPI schema (Python is the source of truth).
+  ['api contract (openapi → TS)', 'node', ['scripts/gen-api.mjs', '--check']],
   ['unit (vitest)', 'npx', ['vitest', 'run', '--config', 'web/vite.config.ts']],
   ['python (pytest)', PYTHON, ['-m', 'pytest', '-q']],
   ['e2e (playwright)', 'npx', ['playwright', 'test', '--config', 'e2e/playwright.config.ts']],
