@@ -67,6 +67,11 @@ describe('deriveRig', () => {
     expect(run([face({ width: 0.3 }), face({ width: 0.45 })]).rig.headScale).toBeCloseTo(1.5, 4);
   });
 
+  it('tells characters whether it mirrors, for those that read performer-sided blendshapes', () => {
+    expect(run([face()]).rig.mirrored).toBe(true);
+    expect(run([face()], { ...raw, mirror: false }).rig.mirrored).toBe(false);
+  });
+
   it('flips roll and yaw in a mirror and keeps them otherwise', () => {
     const mirrored = run([face(), face({ rollRad: 0.2, yawRad: 0.1 })]).rig;
     expect(mirrored.headRollRad).toBeCloseTo(-0.2, 5);

@@ -198,6 +198,7 @@ export function restRigFrame(overrides: Partial<RigFrame> = {}): RigFrame {
     blendshapes,
     landmarksScreen: null,
     sourceAspect: 4 / 3,
+    mirrored: true,
     ...overrides,
   };
 }
@@ -209,6 +210,7 @@ function lostFaceRigFrame(timestampMs: number, sourceAspect: number, last: RigFr
     faceFound: false,
     autoBlink: true,
     sourceAspect,
+    mirrored: last?.mirrored ?? true,
     ...(last
       ? {
           headOffsetX: last.headOffsetX,
@@ -336,6 +338,7 @@ export function deriveRig(
     blendshapes,
     landmarksScreen,
     sourceAspect,
+    mirrored: settings.mirror,
   };
   return [{ rest: state.rest ?? rest, recent, channels, landmarks: landmarksState, nextBlinkMs, blinkSeed, last: rig }, rig];
 }

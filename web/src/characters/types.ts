@@ -53,6 +53,11 @@ export interface RigFrame {
   readonly landmarksScreen: Float32Array | null;
   /** Aspect ratio (width / height) of the source frame, to un-normalise landmarks. */
   readonly sourceAspect: number;
+  /**
+   * True when characters mirror the performer (the default). Screen-side channels already account
+   * for it; characters that read the performer-sided `blendshapes` directly must swap sides with it.
+   */
+  readonly mirrored: boolean;
 }
 
 /** The slots of a cutout whose artwork can be swapped. */

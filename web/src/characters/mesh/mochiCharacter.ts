@@ -47,6 +47,7 @@ class MochiCharacter implements Character {
   private face: Mesh | null = null;
   private eyes: Group[] = [];
   private mapping: MorphMapping | null = null;
+  private mappingMirrored = true;
   private blinkLeft = -1;
   private blinkRight = -1;
   private jawIndex = -1;
@@ -89,7 +90,7 @@ class MochiCharacter implements Character {
     this.head = head;
     this.face = face;
     const dict = face.morphTargetDictionary ?? {};
-    this.mapping = createMorphMapping(dict);
+    this.mapping = createMorphMapping(dict, { mirror: this.mappingMirrored });
     this.blinkLeft = dict.eyeBlinkLeft ?? -1;
     this.blinkRight = dict.eyeBlinkRight ?? -1;
     this.jawIndex = dict.jawOpen ?? -1;
@@ -103,6 +104,11 @@ class MochiCharacter implements Character {
     if (!stage || !head || !face || !this.mapping) return;
     const influences = face.morphTargetInfluences!;
     this.faceFound = rig.faceFound;
+    if (rig.mirrored !== this.mappingMirrored) {
+      // The Mirror setting changed: performer-sided blendshapes now land on the other side.
+      this.mappingMirrored = rig.mirrored;
+      this.mapping = createMorphMapping(face.morphTargetDictionary ?? {}, { mirror: rig.mirrored });
+    }
     applyMorphMapping(this.mapping, rig.blendshapes, influences);
     if (rig.autoBlink) {
       // Auto-blink only exists in the eye-open channels. Morph "Left" is screen-right (see blendshapeMorphs.ts).
