@@ -6,6 +6,7 @@
 import type { HeadPoseCamera } from '../geometry/pose';
 import type { RigFrame } from '../characters/types';
 import type { FeatureFailure, FeatureSuccess } from '../features';
+import type { RecognitionResult } from './recognition';
 
 /** Per-stage wall time, milliseconds. Stages that did not run are absent. */
 export interface StageTimings {
@@ -21,6 +22,8 @@ export interface StageTimings {
   rigMs?: number;
   /** Normalisation, geometric features and (mode 'all') the crop with HoG/LBP. */
   featuresMs?: number;
+  /** Ensemble scores, online decay, HMM step and threshold. */
+  classifyMs?: number;
   /** Everything the worker did for this frame. */
   workerMs?: number;
 }
@@ -58,6 +61,8 @@ export interface FrameResult {
   readonly faceBoxes: readonly (readonly [number, number, number, number])[];
   /** Recogniser features of the chosen face (null when off, in landmarksOnly mode, or with no face). */
   readonly features: FeatureSuccess | FeatureFailure | null;
+  /** The active custom-expression model's result (null without a model or without a face). */
+  readonly recognition: RecognitionResult | null;
   /** Calibrated, smoothed character channels (absent in landmarksOnly mode). */
   readonly rig: RigFrame | null;
   readonly timings: StageTimings;

@@ -9,6 +9,7 @@ import { LANDMARK_COUNT } from '../geometry/landmarkGroups';
 import { decomposeFaceMatrix } from '../geometry/pose';
 import { landmarkBox, selectFace } from './faceSelection';
 import type { FeatureMode, FrameResult, PipelineMode, StageTimings } from './frameResult';
+import { loadRecognizer, recognitionStep, resetRecognizer, type LoadedRecognizer } from './recognition';
 import { extractFeatures, normalizeFace, type AffinePxToCrop, type FeatureFailure, type FeatureSuccess, type GreyCrop, type NormalizedPoint } from '../features';
 import type { FaceSelection } from './protocol';
 
@@ -49,13 +50,23 @@ export interface PipelineState {
   /** Added to source timestamps so that a looping file or a new source never goes back in time. */
   readonly timestampOffsetMs: number;
   readonly rig: RigState;
+  /** The active custom-expression model and its session state, or null. */
+  readonly recognizer: LoadedRecognizer | null;
 }
 
 export const INITIAL_PIPELINE_STATE: PipelineState = {
   lastTimestampMs: -Infinity,
   timestampOffsetMs: 0,
   rig: INITIAL_RIG_STATE,
+  recognizer: null,
 };
+
+/** Activate a trained model (its JSON document), or none with null. Throws with a readable message. */
+export function setRecognizerModel(state: PipelineState, modelJson: unknown | null): PipelineState {
+  return { ...state, recognizer: modelJson === null ? null : loadRecognizer(modelJson) };
+}
+
+const FEATURE_RANK: Record<FeatureMode, number> = { off: 0, geometry: 1, all: 2 };
 
 export interface FrameInput {
   readonly frameId: number;
@@ -137,12 +148,22 @@ export function processFrame(state: PipelineState, input: FrameInput, models: Pi
   }
   const t3 = now();
 
-  const featureMode = input.features ?? 'off';
+  // The active model may need more features than were asked for.
+  const asked = input.features ?? 'off';
+  const needed = state.recognizer?.featureMode ?? 'off';
+  const featureMode = FEATURE_RANK[needed] > FEATURE_RANK[asked] ? needed : asked;
   const features =
     input.mode === 'full' && featureMode !== 'off' && landmarks
       ? faceFeatures(input.image, landmarks, blendshapes, width, height, featureMode, models.makeCrop)
       : null;
   const t4 = now();
+
+  let recognizer = state.recognizer;
+  let recognition = null;
+  if (recognizer && input.mode === 'full') {
+    [recognizer, recognition] = recognitionStep(recognizer, features?.ok ? features.blocks : null);
+  }
+  const t5 = now();
 
   const timings: StageTimings = {
     ...input.timings,
@@ -150,6 +171,7 @@ export function processFrame(state: PipelineState, input: FrameInput, models: Pi
     poseMs: t2 - t1,
     ...(input.mode === 'full' ? { rigMs: t3 - t2 } : {}),
     ...(features ? { featuresMs: t4 - t3 } : {}),
+    ...(recognition ? { classifyMs: t5 - t4 } : {}),
   };
   const result: FrameResult = {
     frameId: input.frameId,
@@ -166,15 +188,20 @@ export function processFrame(state: PipelineState, input: FrameInput, models: Pi
     headPose,
     faceBoxes: boxes,
     features,
+    recognition,
     rig,
     timings,
   };
-  return [{ lastTimestampMs: timestampMs, timestampOffsetMs: offsetMs, rig: rigState }, result];
+  return [{ lastTimestampMs: timestampMs, timestampOffsetMs: offsetMs, rig: rigState, recognizer }, result];
 }
 
 /** A new source (camera switched, file opened): keep the clock, forget smoothing history. */
 export function startNewSource(state: PipelineState): PipelineState {
-  return { ...state, rig: { ...state.rig, channels: null, landmarks: null, recent: [], last: null } };
+  return {
+    ...state,
+    rig: { ...state.rig, channels: null, landmarks: null, recent: [], last: null },
+    recognizer: state.recognizer ? resetRecognizer(state.recognizer) : null,
+  };
 }
 
 /** "Set rest pose" from the last frames; throws with a user-facing message when no face was seen. */

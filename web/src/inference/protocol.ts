@@ -41,6 +41,8 @@ export type ToWorker =
     }
   /** A new source starts: keep timestamps increasing but forget filters. */
   | { readonly type: 'newSource' }
+  /** Activate a trained model (its JSON document), or none with null. */
+  | { readonly type: 'setModel'; readonly model: unknown | null }
   | { readonly type: 'setRest' }
   | { readonly type: 'resetRest' };
 
@@ -49,4 +51,5 @@ export type FromWorker =
   | { readonly type: 'loadError'; readonly message: string }
   | { readonly type: 'result'; readonly result: FrameResult }
   | { readonly type: 'frameError'; readonly frameId: number; readonly message: string }
-  | { readonly type: 'rest'; readonly ok: boolean; readonly message: string };
+  | { readonly type: 'rest'; readonly ok: boolean; readonly message: string }
+  | { readonly type: 'model'; readonly ok: boolean; readonly message: string; readonly labels: readonly string[] };

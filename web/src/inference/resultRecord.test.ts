@@ -18,6 +18,7 @@ const result = (over: Partial<FrameResult> = {}): FrameResult => ({
   headPose: { yawRad: 0.1, pitchRad: 0.2, rollRad: 0.3, translationCm: [1, 2, -40], scale: 1 },
   faceBoxes: [[0, 0, 1, 1]],
   features: null,
+  recognition: null,
   rig: restRig({ jawOpen: 0.123456789 }),
   timings: { landmarksMs: 31.2 },
   ...over,

@@ -35,6 +35,17 @@ export function toRecord(frameIndex: number, r: FrameResult) {
         }
       : null,
     transformMatrix: r.transformMatrix ? Array.from(r.transformMatrix, (v) => round(v)) : null,
+    // The recogniser's decision, when a model is active.
+    ...(r.recognition
+      ? {
+          recognition: {
+            label: r.recognition.label,
+            labels: r.recognition.labels,
+            posterior: Array.from(r.recognition.posterior, (x) => round(x)),
+            scores: Array.from(r.recognition.scores, (x) => round(x)),
+          },
+        }
+      : {}),
     // Feature blocks by name, or the reason extraction failed; absent when features were off.
     ...(r.features
       ? {

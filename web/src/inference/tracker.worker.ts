@@ -5,7 +5,7 @@
  */
 import { makeCrop } from '../features/crop';
 import { createMediaPipeLandmarker } from './landmarker';
-import { INITIAL_PIPELINE_STATE, clearRestPose, imageSize, processFrame, setRestPose, startNewSource, type CropMaker, type LandmarkSource, type PipelineState } from './pipeline';
+import { INITIAL_PIPELINE_STATE, clearRestPose, imageSize, processFrame, setRecognizerModel, setRestPose, startNewSource, type CropMaker, type LandmarkSource, type PipelineState } from './pipeline';
 import type { FromWorker, ToWorker, TrackerConfig } from './protocol';
 
 declare const self: DedicatedWorkerGlobalScope;
@@ -67,6 +67,16 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
         send({ type: 'rest', ok: true, message: 'Rest pose set.' });
       } catch (err) {
         send({ type: 'rest', ok: false, message: message(err) });
+      }
+      return;
+    case 'setModel':
+      try {
+        state = setRecognizerModel(state, msg.model);
+        const labels = state.recognizer?.model.labels ?? [];
+        send({ type: 'model', ok: true, message: labels.length ? `Recognising ${labels.length - 1} expressions.` : 'No expression model.', labels });
+      } catch (err) {
+        // The previous model (if any) stays active.
+        send({ type: 'model', ok: false, message: `The expression model could not be used: ${message(err)}`, labels: state.recognizer?.model.labels ?? [] });
       }
       return;
     case 'resetRest':

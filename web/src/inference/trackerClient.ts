@@ -36,6 +36,7 @@ export class TrackerClient {
   private nextFrameId = 0;
   private readyWaiters: { resolve: (loadMs: number) => void; reject: (e: Error) => void }[] = [];
   private restWaiters: ((r: { ok: boolean; message: string }) => void)[] = [];
+  private modelWaiters: ((r: { ok: boolean; message: string; labels: readonly string[] }) => void)[] = [];
   private resultWaiters = new Map<number, { resolve: (r: FrameResult) => void; reject: (e: Error) => void }>();
   status: TrackerStatus = { kind: 'loading' };
   /** Frames not sent because the worker was busy. */
@@ -92,6 +93,9 @@ export class TrackerClient {
       }
       case 'rest':
         this.restWaiters.shift()?.({ ok: msg.ok, message: msg.message });
+        return;
+      case 'model':
+        this.modelWaiters.shift()?.({ ok: msg.ok, message: msg.message, labels: msg.labels });
         return;
     }
   }
@@ -180,6 +184,12 @@ export class TrackerClient {
       [image],
     );
     return done;
+  }
+
+  /** Activate a trained expression model (its JSON document), or none with null. */
+  setModel(model: unknown | null): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
+    this.post({ type: 'setModel', model });
+    return new Promise((r) => this.modelWaiters.push(r));
   }
 
   /** Take the performer's last frames as the rest pose. */
