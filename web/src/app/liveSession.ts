@@ -3,7 +3,8 @@
  * characters, overlay and panels. It owns the animation loop; React only hears a low-rate snapshot
  * (4 Hz) through `onSnapshot`, so per-frame work never goes through React.
  */
-import type { Character } from '../characters/types';
+import { SWAP_SLOTS, type Character, type CutoutCharacter } from '../characters/types';
+import { swapsOnChange, type ExpressionBindings, type SwapTracker } from '../characters/expressionBindings';
 import { DEFAULT_RIG_SETTINGS, type RigSettings } from '../characters/rig';
 import type { FrameSource } from '../capture/frameSource';
 import type { FeatureMode, FrameResult, PipelineMode } from '../inference/frameResult';
@@ -65,6 +66,8 @@ export class LiveSession {
   private framesProcessed = 0;
   private firstFrameMs: number | null = null;
   private mode: PipelineMode = 'full';
+  private bindings: ExpressionBindings = {};
+  private swapTracker: SwapTracker = { label: null };
   /** Called with each processed result after rendering (blendshape panel, tests). */
   onFrame: (r: FrameResult) => void = () => {};
   onSnapshot: (s: SessionSnapshot) => void = () => {};
@@ -117,6 +120,13 @@ export class LiveSession {
   setCharacters(characters: Character[]) {
     this.characters = characters;
     this.rendered = null;
+    this.swapTracker = { label: null };
+  }
+
+  /** Which artwork each recognised expression shows on the cutout (applied when the label changes). */
+  setExpressionBindings(bindings: ExpressionBindings) {
+    this.bindings = bindings;
+    this.swapTracker = { label: null };
   }
 
   /** Switch input. The previous source is stopped; timestamps keep increasing across sources. */
@@ -146,6 +156,7 @@ export class LiveSession {
     const r = this.latest;
     if (r && r !== this.rendered) {
       this.rendered = r;
+      if (r.recognition) this.applyExpression(r.recognition.label);
       if (r.rig && this.mode === 'full') {
         for (const c of this.characters) {
           const t0 = performance.now();
@@ -167,6 +178,15 @@ export class LiveSession {
       this.onFrame(r);
     }
     if (nowMs - this.lastSnapshotMs > 250) this.snapshot(false);
+  }
+
+  /** Swap the cutout's artwork when the smoothed expression label changes (seed 000 [0094]). */
+  private applyExpression(label: string) {
+    const cutout = this.characters.find((c): c is CutoutCharacter => c.kind === 'cutout');
+    if (!cutout) return;
+    const [tracker, swaps] = swapsOnChange(this.swapTracker, label, this.bindings, cutout.slots);
+    this.swapTracker = tracker;
+    if (swaps) for (const slot of SWAP_SLOTS) cutout.setSwap(slot, swaps[slot]);
   }
 
   private snapshot(force: boolean) {
