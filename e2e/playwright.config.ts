@@ -43,7 +43,7 @@ export default defineConfig({
     },
     { name: 'files', testMatch: /files\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
     // Batch mode launches its own Chromium through the analyze command.
-    { name: 'batch', testMatch: /batch\.spec\.ts/ },
+    { name: 'batch', testMatch: /(batch|eval)\.spec\.ts/ },
     // A machine with no camera at all: no fake device, the permission prompt auto-accepted.
     { name: 'no-camera', testMatch: /no-camera\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
     // A camera exists but the person refuses access.
