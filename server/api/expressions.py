@@ -80,29 +80,30 @@ RecordingId = Annotated[int, Path(alias="recordingId", description="Recording id
 # --- lookups --------------------------------------------------------------------------------------
 
 
+def row_or_404(db: sqlite3.Connection, sql: str, row_id: int, what: str) -> sqlite3.Row:
+    """The one row `sql` selects for `row_id`, or a 404 that names the kind of thing and its id."""
+    row = db.execute(sql, (row_id,)).fetchone()
+    if row is None:
+        raise HTTPException(404, f"{what} {row_id} does not exist")
+    return row
+
+
 def get_set_row(db: sqlite3.Connection, set_id: int) -> sqlite3.Row:
     """The set's row, or a 404 naming the id."""
-    row = db.execute("SELECT * FROM expression_sets WHERE id = ?", (set_id,)).fetchone()
-    if row is None:
-        raise HTTPException(404, f"expression set {set_id} does not exist")
-    return row
+    return row_or_404(db, "SELECT * FROM expression_sets WHERE id = ?", set_id, "expression set")
 
 
 def _expression_row(db: sqlite3.Connection, expression_id: int) -> sqlite3.Row:
-    row = db.execute("SELECT * FROM expressions WHERE id = ?", (expression_id,)).fetchone()
-    if row is None:
-        raise HTTPException(404, f"expression {expression_id} does not exist")
-    return row
+    return row_or_404(db, "SELECT * FROM expressions WHERE id = ?", expression_id, "expression")
 
 
 def _recording_row(db: sqlite3.Connection, recording_id: int) -> sqlite3.Row:
-    row = db.execute(
+    return row_or_404(
+        db,
         "SELECT r.*, e.set_id FROM recordings r JOIN expressions e ON e.id = r.expression_id WHERE r.id = ?",
-        (recording_id,),
-    ).fetchone()
-    if row is None:
-        raise HTTPException(404, f"recording {recording_id} does not exist")
-    return row
+        recording_id,
+        "recording",
+    )
 
 
 def set_blocks(row: sqlite3.Row) -> list[str]:

@@ -26,6 +26,7 @@ from server.api.expressions import (
     current_training_inputs,
     get_set_row,
     operation_id,
+    row_or_404,
     set_blocks,
     set_training_hash,
 )
@@ -65,13 +66,12 @@ def _model_public(row: sqlite3.Row, current_id: int | None, data_dir) -> ModelPu
 
 
 def _model_row(db: sqlite3.Connection, model_id: int) -> sqlite3.Row:
-    row = db.execute(
+    return row_or_404(
+        db,
         "SELECT m.*, s.current_model_id FROM models m JOIN expression_sets s ON s.id = m.set_id WHERE m.id = ?",
-        (model_id,),
-    ).fetchone()
-    if row is None:
-        raise HTTPException(404, f"model {model_id} does not exist")
-    return row
+        model_id,
+        "model",
+    )
 
 
 @router.get("/sets/{setId}/models", response_model=list[ModelPublic], tags=["models"])
@@ -122,10 +122,7 @@ def _job_public(row: sqlite3.Row) -> TrainingJobPublic:
 
 
 def _job_row(db: sqlite3.Connection, job_id: int) -> sqlite3.Row:
-    row = db.execute("SELECT * FROM training_jobs WHERE id = ?", (job_id,)).fetchone()
-    if row is None:
-        raise HTTPException(404, f"training job {job_id} does not exist")
-    return row
+    return row_or_404(db, "SELECT * FROM training_jobs WHERE id = ?", job_id, "training job")
 
 
 def _trainable(db: sqlite3.Connection, set_id: int, min_frames: int) -> None:
