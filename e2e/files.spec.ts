@@ -1,7 +1,7 @@
 /** Video files and still images through the same pipeline, and their error states. */
 import { expect, test } from '@playwright/test';
 import path from 'node:path';
-import { PERFORMANCE, STILLS, watchPage } from './helpers';
+import { PERFORMANCE, STILLS } from './helpers';
 
 test('a still image of a face is tracked', async ({ page }) => {
   await page.goto('/');
@@ -39,10 +39,8 @@ test('a file that is not media gets a clear message', async ({ page }) => {
 });
 
 test('the model failing to load is reported, not a blank page', async ({ page }) => {
-  const { consoleErrors } = watchPage(page);
   await page.route('**/models/face_landmarker.task', (route) => route.fulfill({ status: 404, body: 'gone' }));
   await page.goto('/');
   await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'model-failed');
   await expect(page.getByTestId('status')).toContainText('could not start');
-  void consoleErrors;
 });

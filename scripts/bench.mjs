@@ -41,7 +41,6 @@ try {
   const page = browser.pages()[0] ?? (await browser.newPage());
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
-  const tNav = Date.now();
   await page.goto(`${server.url}/`);
   await page.getByTestId('start-camera').click();
   await page.waitForFunction(() => window.mimic?.firstFaceMs() != null, null, { timeout: 60000 });
@@ -50,7 +49,6 @@ try {
   await page.reload();
   await page.waitForFunction(() => window.mimic?.firstFaceMs() != null, null, { timeout: 60000 });
   const warmReadyMs = await page.evaluate(() => window.mimic.firstFaceMs());
-  void tNav;
   await sleep(2000);
 
   const phases = [];
