@@ -41,6 +41,12 @@ export default defineConfig({
       testMatch: /live\.spec\.ts/,
       use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
     },
+    // Custom expressions: clips uploaded, a take recorded from the fake camera, the performance recognised live.
+    {
+      name: 'expressions',
+      testMatch: /expressions\.spec\.ts/,
+      use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
+    },
     { name: 'files', testMatch: /files\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
     // Batch mode launches its own Chromium through the analyze command.
     { name: 'batch', testMatch: /(batch|eval)\.spec\.ts/ },

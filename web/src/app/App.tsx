@@ -5,9 +5,10 @@
 import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
 import { CUTOUT_CHARACTERS, createCutoutCharacter } from '../characters/cutout';
 import { MESH_CHARACTERS, createMeshCharacter } from '../characters/mesh';
-import type { Character } from '../characters/types';
+import type { Character, CutoutCharacter, SwapSlotInfo } from '../characters/types';
 import { CaptureError, listCameras, type CameraInfo } from '../capture/camera';
 import { cameraSource, sourceForFile } from '../capture/frameSource';
+import { ExpressionsPanel } from '../ui/ExpressionsPanel';
 import { BlendshapePanel, type BlendshapePanelHandle } from '../ui/BlendshapePanel';
 import { CharacterView } from '../ui/CharacterView';
 import { SettingsPanel } from '../ui/SettingsPanel';
@@ -31,6 +32,7 @@ export function App() {
   const [cameras, setCameras] = useState<CameraInfo[]>([]);
   const [notice, setNotice] = useState<string | null>(null);
   const [dragging, setDragging] = useState(false);
+  const [cutoutSlots, setCutoutSlots] = useState<readonly SwapSlotInfo[] | null>(null);
   const session = useMemo(() => new LiveSession(), []);
   const preview = useRef<HTMLDivElement>(null);
   const overlay = useRef<HTMLCanvasElement>(null);
@@ -76,6 +78,7 @@ export function App() {
   }, [session]);
   const onCutout = useCallback((c: Character | null) => {
     characters.current.cutout = c;
+    setCutoutSlots(c && c.kind === 'cutout' ? (c as CutoutCharacter).slots : null);
     updateCharacters();
   }, [updateCharacters]);
   const onMesh = useCallback((c: Character | null) => {
@@ -266,6 +269,10 @@ export function App() {
       </main>
 
       <aside className="side">
+        <details open className="expressions-details">
+          <summary>Expressions</summary>
+          <ExpressionsPanel session={session} settings={settings} cutoutSlots={cutoutSlots} />
+        </details>
         <StatsPanel snapshot={snapshot} />
         <SettingsPanel settings={settings} onChange={setSettings} />
         <details open>

@@ -68,6 +68,9 @@ export class LiveSession {
   private mode: PipelineMode = 'full';
   private bindings: ExpressionBindings = {};
   private swapTracker: SwapTracker = { label: null };
+  private featureMode: FeatureMode = 'off';
+  private lastSettings: Settings | null = null;
+  private frameListeners = new Set<(r: FrameResult) => void>();
   /** Called with each processed result after rendering (blendshape panel, tests). */
   onFrame: (r: FrameResult) => void = () => {};
   onSnapshot: (s: SessionSnapshot) => void = () => {};
@@ -100,13 +103,33 @@ export class LiveSession {
 
   async init(settings: Settings): Promise<number> {
     this.mode = settings.trackingOnly ? 'landmarksOnly' : 'full';
-    return this.tracker.init(trackerConfigFrom(settings));
+    return this.tracker.init(trackerConfigFrom(settings, this.featureMode));
   }
 
   applySettings(settings: Settings) {
+    this.lastSettings = settings;
     this.mode = settings.trackingOnly ? 'landmarksOnly' : 'full';
     this.overlayOptions = { points: settings.showPoints, mesh: settings.showMesh, axes: settings.showAxes };
-    this.tracker.configure(settings.faceSelection, rigSettingsFrom(settings));
+    this.tracker.configure(settings.faceSelection, rigSettingsFrom(settings), this.featureMode);
+  }
+
+  /** Recogniser features the worker computes on every frame (an open expression set needs them to record). */
+  setFeatureMode(mode: FeatureMode) {
+    if (mode === this.featureMode) return;
+    this.featureMode = mode;
+    if (this.lastSettings) this.applySettings(this.lastSettings);
+  }
+
+  /** Run a trained expression model (its JSON document) on every frame, or none. */
+  async setModel(doc: unknown | null): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
+    this.swapTracker = { label: null };
+    return this.tracker.setModel(doc);
+  }
+
+  /** Hear every rendered frame (recording takes, the probability plot); returns the unsubscribe. */
+  addFrameListener(listener: (r: FrameResult) => void): () => void {
+    this.frameListeners.add(listener);
+    return () => this.frameListeners.delete(listener);
   }
 
   setPipelineMode(mode: PipelineMode) {
@@ -176,6 +199,7 @@ export class LiveSession {
         this.stats.record('overlay', performance.now() - t0);
       }
       this.onFrame(r);
+      for (const l of this.frameListeners) l(r);
     }
     if (nowMs - this.lastSnapshotMs > 250) this.snapshot(false);
   }

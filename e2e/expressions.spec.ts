@@ -1,0 +1,197 @@
+/**
+ * Custom expressions end to end, as a performer does it: create a set, teach it each expression
+ * from a 1.5 s clip of the generated performance (uploaded), record one take from the camera with
+ * the countdown (then delete it, undo, delete the expression), train on the server with progress,
+ * watch the live label follow the performance on the fake camera while the cutout swaps to the
+ * bound artwork, reload (set and model come back), export the set and import it again.
+ */
+import { expect, test, type Page } from '@playwright/test';
+import { spawnSync } from 'node:child_process';
+import fs from 'node:fs';
+import path from 'node:path';
+import { groundTruth, outsideRequests, PERFORMANCE, ROOT, watchPage } from './helpers';
+
+const TRAIN_S = 1.5;
+
+function ffmpeg(): string {
+  const r = spawnSync(path.join(ROOT, '.venv', 'bin', 'python'), ['-c', 'import imageio_ffmpeg; print(imageio_ffmpeg.get_ffmpeg_exe())'], { encoding: 'utf8' });
+  if (r.status !== 0) throw new Error(`imageio-ffmpeg missing: ${r.stderr}`);
+  return r.stdout.trim();
+}
+
+/** One 1.5 s training clip per expression, as the eval manifest picks them (first performance, centred). */
+function trainingClips(dir: string): Record<string, string> {
+  const segments: Record<string, number> = { neutral: 0 };
+  for (const g of groundTruth()) {
+    if (!(g.label in segments)) segments[g.label] = (g.startS + g.endS) / 2 - TRAIN_S / 2;
+  }
+  const bin = ffmpeg();
+  const out: Record<string, string> = {};
+  for (const [label, start] of Object.entries(segments)) {
+    const file = path.join(dir, `${label}.mp4`);
+    const r = spawnSync(bin, ['-y', '-loglevel', 'error', '-ss', start.toFixed(3), '-i', path.join(PERFORMANCE, 'performance.mp4'), '-t', String(TRAIN_S), '-an', '-c:v', 'libx264', '-pix_fmt', 'yuv420p', file]);
+    if (r.status !== 0) throw new Error(`ffmpeg failed for ${label}: ${r.stderr}`);
+    out[label] = file;
+  }
+  return out;
+}
+
+async function framesOf(page: Page, label: string): Promise<number> {
+  return Number(await page.getByTestId(`expression-${label}`).getAttribute('data-frames'));
+}
+
+/** Sample the decided label and the cutout's pose every 50 ms until every label was seen (or timeout). */
+async function watchLabels(page: Page, labels: string[], timeoutMs: number) {
+  return page.evaluate(
+    ({ labels, timeoutMs }) =>
+      new Promise<{ seen: string[]; poseWhile: Record<string, string[]>; samples: number }>((resolve) => {
+        const seen = new Set<string>();
+        const poseWhile: Record<string, Set<string>> = {};
+        let samples = 0;
+        const t0 = Date.now();
+        const timer = setInterval(() => {
+          const label = document.querySelector('[data-testid="current-label"]')?.getAttribute('data-label');
+          const pose = document.querySelector('[data-testid="cutout-character"]')?.getAttribute('data-pose') ?? '';
+          samples++;
+          if (label) {
+            seen.add(label);
+            (poseWhile[label] ??= new Set()).add(pose);
+          }
+          if (labels.every((l) => seen.has(l)) || Date.now() - t0 > timeoutMs) {
+            clearInterval(timer);
+            resolve({ seen: [...seen], poseWhile: Object.fromEntries(Object.entries(poseWhile).map(([k, v]) => [k, [...v]])), samples });
+          }
+        }, 50);
+      }),
+    { labels, timeoutMs },
+  );
+}
+
+test('teach, train, perform, reload, export and import a custom expression set', async ({ page }, testInfo) => {
+  test.setTimeout(420_000);
+  const { requests, consoleErrors } = watchPage(page);
+  const clips = trainingClips(testInfo.outputPath());
+  const labels = Object.keys(clips);
+
+  await page.goto('/');
+  await page.getByTestId('start-camera').click();
+  await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
+
+  // A set with the nine measurements of eq. 5 (the seed's geometric features).
+  await page.getByTestId('new-set-name').fill('Astronaut');
+  await page.getByTestId('new-set-features').selectOption('eq5');
+  await page.getByTestId('create-set').click();
+  await expect(page.getByTestId('expressions-message')).toContainText('Set "Astronaut" created');
+  await expect(page.getByTestId('expression-neutral')).toBeVisible();
+
+  for (const label of labels) {
+    if (label !== 'neutral') {
+      await page.getByTestId('new-expression-name').fill(label);
+      await page.getByTestId('add-expression').click();
+      await expect(page.getByTestId(`expression-${label}`)).toBeVisible();
+    }
+    await page.getByTestId(`upload-${label}`).click();
+    await page.getByTestId('upload-input').setInputFiles(clips[label]);
+    await expect(page.getByTestId('expressions-message')).toContainText(`${label}.mp4:`, { timeout: 60_000 });
+    // 1.5 s at 30 fps, every frame with a face.
+    expect(await framesOf(page, label)).toBeGreaterThanOrEqual(40);
+  }
+
+  // A take from the camera with the countdown, by keyboard (C) on the selected expression.
+  await page.getByTestId('new-expression-name').fill('extra');
+  await page.getByTestId('add-expression').click();
+  await page.getByTestId('countdown-seconds').fill('1');
+  await page.getByTestId('expression-extra').click();
+  await page.keyboard.press('c');
+  await expect(page.getByTestId('capture-status')).toHaveAttribute('data-phase', 'countdown');
+  await expect(page.getByTestId('capture-status')).toHaveAttribute('data-phase', 'recording');
+  await expect(page.getByTestId('expressions-message')).toContainText('frames captured');
+  const extra = page.getByTestId('expression-extra');
+  expect(await framesOf(page, 'extra')).toBeGreaterThanOrEqual(10);
+  await expect(extra.getByTestId('take').locator('img')).toHaveCount(6);
+  const recorded = await framesOf(page, 'extra');
+  // Delete the take, undo it (Ctrl+Z), then drop the expression for good.
+  await extra.getByTestId('delete-take').click();
+  await expect(extra).toHaveAttribute('data-frames', '0');
+  await page.keyboard.press('Control+z');
+  await expect(extra).toHaveAttribute('data-frames', String(recorded));
+  await page.getByTestId('delete-extra').click();
+  await expect(page.getByTestId('expression-extra')).toHaveCount(0);
+
+  // Train on the server; progress arrives over Server-Sent Events.
+  await page.getByTestId('train').click();
+  await expect(page.getByTestId('training-status')).toHaveAttribute('data-status', 'succeeded', { timeout: 120_000 });
+  await expect(page.getByTestId('coaching')).toBeVisible();
+  await expect(page.getByTestId('model-message')).toContainText(`Recognising ${labels.length - 1} expressions`);
+  const modelId = await page.getByTestId('expressions-panel').getAttribute('data-model-id');
+  expect(Number(modelId)).toBeGreaterThan(0);
+
+  // Bind smile to the cutout's "surprise" pose; the other labels keep automatic artwork.
+  await page.getByText('Artwork for each expression').click();
+  await page.getByTestId('binding-smile-pose').selectOption('surprise');
+
+  // The fake camera plays the whole performance in a loop: every expression must be recognised,
+  // and the cutout must show the bound pose while "smile" is the label.
+  const watched = await watchLabels(page, labels, 75_000);
+  testInfo.attach('labels-seen.json', { body: JSON.stringify(watched, null, 2), contentType: 'application/json' });
+  expect(watched.seen.sort()).toEqual([...labels].sort());
+  expect(watched.poseWhile.smile).toContain('surprise');
+  expect(watched.poseWhile.neutral).not.toContain('surprise');
+
+  // Reopening the page restores the set and its trained model, and recognition runs again.
+  await page.reload();
+  await expect(page.getByTestId('set-select')).toHaveValue(/\d+/);
+  await expect(page.getByTestId('expressions-panel')).toHaveAttribute('data-model-id', modelId!);
+  await expect(page.getByTestId('model-message')).toContainText('Recognising');
+  await expect(page.getByTestId('current-label')).toHaveAttribute('data-label', /.+/);
+
+  // Export to one file and import it back as a new set with the same material and model.
+  const downloading = page.waitForEvent('download');
+  await page.getByTestId('export-set').click();
+  const file = testInfo.outputPath('astronaut.mimic.json');
+  await (await downloading).saveAs(file);
+  const exported = JSON.parse(fs.readFileSync(file, 'utf8'));
+  expect(exported.format).toBe('mimic.expression-set');
+  expect(exported.model.document.labels.sort()).toEqual([...labels].sort());
+  const setBefore = await page.getByTestId('expressions-panel').getAttribute('data-set-id');
+  await page.getByTestId('import-input').setInputFiles(file);
+  await expect(page.getByTestId('expressions-message')).toContainText('Imported "Astronaut"');
+  await expect(page.getByTestId('expressions-panel')).not.toHaveAttribute('data-set-id', setBefore!);
+  await expect(page.getByTestId('expressions-panel')).toHaveAttribute('data-model-id', /\d+/);
+  for (const label of labels) expect(await framesOf(page, label)).toBeGreaterThanOrEqual(40);
+
+  expect(outsideRequests(requests)).toEqual([]);
+  expect(consoleErrors).toEqual([]);
+});
+
+test('bad input gets a clear message and changes nothing', async ({ page }, testInfo) => {
+  await page.goto('/');
+  await page.getByTestId('new-set-name').fill('Too small');
+  await page.getByTestId('create-set').click();
+  await expect(page.getByTestId('expression-neutral')).toBeVisible();
+
+  // Training a set with only neutral, and no frames at all.
+  await page.getByTestId('train').click();
+  await expect(page.getByTestId('expressions-message')).toHaveAttribute('data-tone', 'error');
+  await expect(page.getByTestId('expressions-message')).toContainText('Starting training failed');
+
+  // A file that is not a video or image, uploaded as examples.
+  const notMedia = testInfo.outputPath('notes.txt');
+  fs.writeFileSync(notMedia, 'not a video');
+  await page.getByTestId('upload-neutral').click();
+  await page.getByTestId('upload-input').setInputFiles(notMedia);
+  await expect(page.getByTestId('expressions-message')).toContainText('notes.txt is not a video or an image');
+  await expect(page.getByTestId('expression-neutral')).toHaveAttribute('data-frames', '0');
+
+  // A corrupt import file: refused with the reason, no set created.
+  const setsBefore = await page.getByTestId('set-select').locator('option').count();
+  const corrupt = testInfo.outputPath('broken.json');
+  fs.writeFileSync(corrupt, '{"format": "mimic.expression-set", "version": 1, "set": ');
+  await page.getByTestId('import-input').setInputFiles(corrupt);
+  await expect(page.getByTestId('expressions-message')).toContainText('Importing the set failed');
+  await expect(page.getByTestId('set-select').locator('option')).toHaveCount(setsBefore);
+
+  // Recording without a source says what to do.
+  await page.getByTestId('record-neutral').click();
+  await expect(page.getByTestId('expressions-message')).toContainText('Start the camera');
+});

@@ -1,0 +1,78 @@
+import { describe, expect, it } from 'vitest';
+import { blockSize, FEATURE_SCHEMA_VERSION, type BlockName } from '../features';
+import type { FrameResult } from '../inference/frameResult';
+import { describeTake, featureModeFor, RecordingBuilder } from './recording';
+
+function frame(t: number, opts: { face?: boolean; featuresOk?: boolean; blocks?: BlockName[] } = {}): FrameResult {
+  const face = opts.face ?? true;
+  const blocks: Record<string, Float64Array> = {};
+  for (const b of opts.blocks ?? ['eq5', 'mesh', 'blendshapes']) blocks[b] = new Float64Array(blockSize(b)).fill(t / 1000 + 0.123456789);
+  return {
+    frameId: t,
+    timestampMs: t,
+    sourceTimestampMs: t,
+    sourceWidthPx: 640,
+    sourceHeightPx: 480,
+    mode: 'full',
+    faceCount: face ? 1 : 0,
+    faceIndex: face ? 0 : -1,
+    landmarks: face ? new Float32Array(478 * 3).fill(0.5) : null,
+    blendshapes: null,
+    transformMatrix: null,
+    headPose: null,
+    faceBoxes: [],
+    features: !face ? null : opts.featuresOk === false ? { ok: false, reason: 'zero_interocular' } : ({ ok: true, blocks } as never),
+    recognition: null,
+    rig: null,
+    timings: {},
+  } as FrameResult;
+}
+
+describe('RecordingBuilder', () => {
+  it('keeps frames with a face and the set blocks only, in the server upload form', () => {
+    const b = new RecordingBuilder(['eq5', 'blendshapes']);
+    expect(b.add(frame(0))).toBe(true);
+    expect(b.add(frame(33))).toBe(true);
+    const data = b.toRecordingData();
+    expect(data.featureSchemaVersion).toBe(FEATURE_SCHEMA_VERSION);
+    expect(data.frames).toHaveLength(2);
+    expect(Object.keys(data.frames[0].features)).toEqual(['eq5', 'blendshapes']);
+    expect(data.frames[0].features.eq5).toHaveLength(blockSize('eq5'));
+    expect(data.frames[0].landmarks).toHaveLength(478);
+    // Seven significant digits keep the upload small without changing what the model sees.
+    expect(data.frames[0].features.eq5[0]).toBe(0.1234568);
+    expect(b.durationMs).toBe(33);
+  });
+
+  it('counts frames without a face and frames whose features failed, and leaves them out', () => {
+    const b = new RecordingBuilder(['eq5']);
+    b.add(frame(0, { face: false }));
+    b.add(frame(10, { featuresOk: false }));
+    b.add(frame(20));
+    expect(b.counts).toEqual({ kept: 1, noFace: 1, featureFailures: 1 });
+  });
+
+  it('treats a frame missing one of the set blocks as unreadable (a geometry worker for an appearance set)', () => {
+    const b = new RecordingBuilder(['eq5', 'hog']);
+    expect(b.add(frame(0))).toBe(false);
+    expect(b.counts.featureFailures).toBe(1);
+  });
+
+  it('refuses an empty block list', () => {
+    expect(() => new RecordingBuilder([])).toThrow(/at least one feature block/);
+  });
+});
+
+describe('describeTake', () => {
+  it('says what was captured and what was left out', () => {
+    expect(describeTake({ kept: 40, noFace: 3, featureFailures: 0 }, 10)).toBe('40 frames captured (3 without a face left out)');
+  });
+  it('tells the performer when a take is too short to train on', () => {
+    expect(describeTake({ kept: 4, noFace: 30, featureFailures: 0 }, 10)).toMatch(/too few; an expression needs at least 10/);
+  });
+});
+
+it('featureModeFor asks for appearance only when the set uses HoG or LBP', () => {
+  expect(featureModeFor(['eq5', 'mesh'])).toBe('geometry');
+  expect(featureModeFor(['eq5', 'lbp'])).toBe('all');
+});
