@@ -20,6 +20,7 @@ import argparse
 import json
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +28,7 @@ import numpy as np
 
 from .classify.ensemble import initial_ensemble_state, score_ensembles
 from .classify.hmm import initial_hmm_state, transition_matrix
-from .classify.model import ExpressionModel, model_from_json, model_to_json
+from .classify.model import ExpressionModel, InputTransform, model_from_json, model_to_json
 from .classify.recognizer import RecognizerState, recognize_step
 from .classify.svm import SvmConfig
 from .classify.synthetic import cluster_centres, demonstrations, performance
@@ -142,6 +143,25 @@ def _tie_model() -> dict[str, Any]:
     }
 
 
+def _transform_model(cfg: TrainConfig) -> tuple[dict[str, Any], ExpressionModel, np.ndarray]:
+    """Neutral + 2 expressions on 30-d frames of which 12 are selected, then PCA to 5 values: the
+    selection + projection path of inference (the training code fits the selection from hog / lbp
+    regions; here the selected indices are fixed, so the model stays small)."""
+    labels = ("neutral", "jaw_open", "smile")
+    c = cluster_centres(3, 30, seed=31, separation=1.6)
+    recs = demonstrations(c, labels, frames=20, noise=0.7, seed=32)
+    selected = np.array([0, 2, 3, 5, 8, 11, 13, 17, 19, 23, 26, 29])
+    sub = [replace(r, features=r.features[:, selected]) for r in recs]
+    pca = replace(cfg, pca_min_features_plain=8, pca_components=5, pca_variance=1.0)
+    m = train_expression_model(sub, feature_schema="vectors-synthetic-30-select-12-pca-5", config=pca)
+    t = m.transform
+    assert t is not None and t.components is not None and t.components.shape == (5, 12)
+    full = replace(m, transform=InputTransform(30, selected, t.projection_mean, t.components))
+    data, model = _rounded_model(full)
+    x, _ = performance(c, [(0, 4), (1, 6), (0, 3), (2, 6), (0, 3)], noise=0.7, seed=33)
+    return data, model, x
+
+
 def build_vectors() -> dict[str, Any]:
     """The whole vectors document (deterministic)."""
     cfg = TrainConfig(seed=7, repeats=2, svm=SvmConfig(iterations=150), cv_folds=2, sweeps=2, threshold=0.5)
@@ -159,6 +179,10 @@ def build_vectors() -> dict[str, Any]:
     x2, _ = performance(c2, [(0, 4), (1, 8), (0, 4)], noise=0.7, seed=23)
     tie_json = _tie_model()
     tie_model = model_from_json(tie_json)
+    json_t, model_t, x_t = _transform_model(cfg)
+    seq_t = _frames(x_t)
+    seq_t[5] = list(seq_t[5])
+    seq_t[5][1] = None  # index 1 is not selected: the frame is still rejected
 
     seq4 = _frames(x4)
     nan_frames: list[list[float | None]] = [seq4[12], list(seq4[13]), seq4[14]]
@@ -194,8 +218,20 @@ def build_vectors() -> dict[str, Any]:
             "model": "ties",
             "frames": [[1.0, 0.0], [2.0, 0.0], [0.0, 0.0], [1.0, 1.0], [-1.0, -1.0]],
         },
+        {
+            "name": "selection-and-projection",
+            "description": "inputTransform: 12 of 30 features selected, standardised, projected on 5 "
+            "components; frame 5 has NaN at an unselected index and is rejected all the same",
+            "model": "transform",
+            "frames": seq_t,
+        },
     ]
-    models = {"clustered4": (json4, model4), "single": (json2, model2), "ties": (tie_json, tie_model)}
+    models = {
+        "clustered4": (json4, model4),
+        "single": (json2, model2),
+        "ties": (tie_json, tie_model),
+        "transform": (json_t, model_t),
+    }
     for case in cases:
         model = models[case["model"]][1]
         case["steps"] = run_case(model, case["frames"], case["name"], exact=case["name"] == "ties")

@@ -35,6 +35,7 @@ from recognition.classify import (
     pile_count,
     recognize_step,
     score_ensembles,
+    svm_input,
     train_expression_model,
     train_linear_svms,
     transition_matrix,
@@ -455,3 +456,162 @@ def test_vectors_cover_flicker_suppression_and_ties(vectors):
     assert seq[6] == "neutral"  # the 1-frame mouth_left spike is smoothed away
     ties = cases["ties"]["steps"]
     assert ties[0]["posterior"][1] == ties[0]["posterior"][2] and ties[0]["label"] == "a"
+
+
+# --- input transform (region selection + PCA), CV confusion, progress ------------------------------
+
+APPEARANCE_SCHEMA = "v1:eq5+hog"  # 10 + 4356 values: the hog block's 225 regions are selectable
+
+
+@pytest.fixture(scope="module")
+def appearance():
+    """Neutral + 3 expressions on the eq5+hog layout; only 20 hog regions (and eq5) carry the label."""
+    from recognition.classify.train import _region_groups, feature_layout
+
+    labels = ("neutral", "a", "b", "c")
+    layout = feature_layout(APPEARANCE_SCHEMA, 4366)
+    groups, _ = _region_groups(layout)
+    informative = np.concatenate([np.arange(10)] + [groups[j] for j in range(0, 225, 11)])
+    centres = np.zeros((4, 4366))
+    centres[:, informative] = cluster_centres(4, informative.size, seed=41, separation=2.0)
+    recs = demonstrations(centres, labels, frames=24, noise=1.0, seed=42)
+    return centres, recs, informative
+
+
+@pytest.fixture(scope="module")
+def appearance_model(appearance):
+    cfg = TrainConfig(seed=4, repeats=2, cv_folds=2, sweeps=1)
+    return train_expression_model(appearance[1], feature_schema=APPEARANCE_SCHEMA, config=cfg)
+
+
+def test_appearance_model_selects_regions_and_projects(appearance_model, appearance):
+    t = appearance_model.transform
+    assert t is not None and t.feature_count == 4366
+    assert t.selected is not None and np.all(np.diff(t.selected) > 0)
+    assert set(range(10)) <= set(t.selected.tolist())  # geometric values are always kept
+    assert t.n_selected < 4366 and t.components is not None
+    assert t.n_outputs <= 64 and appearance_model.svm_w.shape[1] == t.n_outputs
+    assert appearance_model.mean.shape == (t.n_selected,)
+    regions = appearance_model.trained_with["selectedRegions"]["hog"]
+    kept_informative = len(set(regions) & set(range(0, 225, 11)))
+    assert kept_informative >= 15, regions  # the informative regions are found
+    assert appearance_model.trained_with["pcaComponents"] == t.n_outputs
+
+
+def test_appearance_model_recognises_a_performance(appearance_model, appearance):
+    segments = [(0, 6), (1, 10), (0, 6), (3, 10), (0, 6), (2, 10)]
+    x, truth = performance(appearance[0], segments, noise=1.0, seed=43)
+    state = initial_recognizer_state(appearance_model)
+    got = []
+    for xi in x:
+        state, out = recognize_step(appearance_model, state, xi)
+        got.append(out.label_index)
+    got = np.array(got)
+    assert np.mean(got == truth) >= 0.75
+    ends = np.cumsum([n for _, n in segments])
+    for (label, _), end in zip(segments, ends):  # settled by the end of every segment
+        assert got[end - 3 : end].tolist() == [label] * 3
+
+
+def test_narrow_models_have_no_transform_and_keep_the_v1_layout(model5):
+    assert model5.transform is None
+    data = model_to_json(model5)
+    assert "inputTransform" not in data and data["version"] == 1
+    assert len(data["standardisation"]["mean"]) == data["featureCount"] == 20
+    # A schema-validated document may spell "absent" as null.
+    assert model_from_json({**data, "inputTransform": None}).transform is None
+
+
+def test_transform_round_trips_through_json(appearance_model):
+    data = json.loads(json.dumps(model_to_json(appearance_model)))
+    assert set(data["inputTransform"]) == {"selectedIndices", "projection"}
+    back = model_from_json(data)
+    ta, tb = appearance_model.transform, back.transform
+    assert tb.feature_count == ta.feature_count
+    assert np.array_equal(tb.selected, ta.selected)
+    assert np.array_equal(tb.projection_mean, ta.projection_mean)
+    assert np.array_equal(tb.components, ta.components)
+    assert json.dumps(model_to_json(back)["inputTransform"]) == json.dumps(data["inputTransform"])
+
+
+def test_transform_model_predicts_identically_after_a_json_round_trip(appearance_model, appearance):
+    back = model_from_json(json.loads(json.dumps(model_to_json(appearance_model))))
+    assert np.array_equal(svm_input(back, appearance[1][1].features), svm_input(appearance_model, appearance[1][1].features))
+    x, _ = performance(appearance[0], [(0, 4), (2, 8), (0, 4), (1, 8)], noise=1.0, seed=44)
+    sa, sb = initial_recognizer_state(appearance_model), initial_recognizer_state(back)
+    for xi in x:
+        sa, oa = recognize_step(appearance_model, sa, xi)
+        sb, ob = recognize_step(back, sb, xi)
+        # Weights of 1/(tN) are renormalised on load (w / sum w), which can move them by an ulp.
+        np.testing.assert_allclose(ob.scores, oa.scores, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(ob.posterior, oa.posterior, rtol=1e-12, atol=1e-14)
+        assert oa.label == ob.label
+
+
+def test_transform_inference_rejects_nan_at_an_unselected_index(appearance_model):
+    t = appearance_model.transform
+    unselected = int(np.setdiff1d(np.arange(t.feature_count), t.selected)[0])
+    x = np.zeros(t.feature_count)
+    x[unselected] = np.nan
+    with pytest.raises(ValueError, match=f"non-finite values at index {unselected}"):
+        recognize_step(appearance_model, initial_recognizer_state(appearance_model), x)
+
+
+def test_transform_model_file_rejects_bad_transforms(appearance_model):
+    data = model_to_json(appearance_model)
+    bad = copy.deepcopy(data)
+    bad["inputTransform"]["selectedIndices"][1] = bad["inputTransform"]["selectedIndices"][0]
+    with pytest.raises(ModelFormatError, match=r"selectedIndices\[1\]"):
+        model_from_json(bad)
+    bad = copy.deepcopy(data)
+    bad["inputTransform"]["projection"]["components"][0] = [0.0]
+    with pytest.raises(ModelFormatError, match=r"components\[0\] must be an array"):
+        model_from_json(bad)
+
+
+def test_training_with_a_transform_is_deterministic_for_a_seed(appearance):
+    cfg = TrainConfig(seed=9, repeats=1, cv_folds=2, sweeps=1)
+    a = train_expression_model(appearance[1], feature_schema=APPEARANCE_SCHEMA, config=cfg)
+    b = train_expression_model(appearance[1], feature_schema=APPEARANCE_SCHEMA, config=cfg)
+    assert json.dumps(model_to_json(a)) == json.dumps(model_to_json(b))
+
+
+def test_cv_confusion_sums_to_the_held_out_frame_count(clusters):
+    from recognition.classify.train import cross_validated_scores, cv_confusion, label_order
+
+    cfg = TrainConfig(seed=2, repeats=2, cv_folds=3, sweeps=1)
+    m = train_expression_model(clusters[1], feature_schema="test-20", config=cfg)
+    labels = label_order(clusters[1], "neutral")
+    seqs = cross_validated_scores(clusters[1], labels, cfg)
+    held = sum(len(s.truth) for s in seqs)
+    conf = np.array(m.trained_with["cvConfusion"])
+    assert conf.shape == (5, 5) and conf.sum() == held
+    # Rows are true labels: each row sums to that label's held-out frames (neutral is replayed).
+    truth = np.concatenate([s.truth for s in seqs])
+    assert conf.sum(axis=1).tolist() == np.bincount(truth, minlength=5).tolist()
+    again, recall = cv_confusion(seqs, m.hmm, 5)
+    assert again.tolist() == conf.tolist()
+    assert m.trained_with["cvRecall"] == {s: float(recall[i]) for i, s in enumerate(m.labels)}
+    json.dumps(m.trained_with)  # plain JSON
+
+
+def test_cv_confusion_is_diagonal_for_a_clearly_separable_set():
+    centres = cluster_centres(4, 12, seed=51, separation=8.0)
+    recs = demonstrations(centres, ("neutral", "a", "b", "c"), frames=30, noise=0.3, seed=52)
+    m = train_expression_model(recs, feature_schema="separable", config=TrainConfig(seed=1, repeats=1, cv_folds=3, sweeps=1))
+    conf = np.array(m.trained_with["cvConfusion"])
+    # The HMM may need a frame to leave neutral at the start of each held-out block; allow that.
+    off = conf - np.diag(np.diag(conf))
+    assert off[1:, 1:].sum() == 0 and off[0].sum() == 0
+    assert off.sum() <= 3 * 3  # at most one lag frame per expression block and fold
+    assert all(r >= 0.9 for r in m.trained_with["cvRecall"].values())
+
+
+def test_progress_reports_rising_fractions_from_zero_to_one(appearance):
+    calls = []
+    cfg = TrainConfig(seed=1, repeats=1, cv_folds=2, sweeps=1)
+    train_expression_model(appearance[1], feature_schema=APPEARANCE_SCHEMA, config=cfg, progress=lambda f, s: calls.append((f, s)))
+    fractions = [f for f, _ in calls]
+    assert fractions[0] == 0.0 and fractions[-1] == 1.0
+    assert fractions == sorted(fractions) and all(isinstance(s, str) and s for _, s in calls)
+    assert len(calls) >= 5

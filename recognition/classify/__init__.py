@@ -13,6 +13,7 @@ from .ensemble import (
     pile_count,
     score_ensembles,
     standardise,
+    svm_input,
     svm_margins,
     train_ensemble,
 )
@@ -38,7 +39,15 @@ from .hmm import (
     initial_hmm_state,
     transition_matrix,
 )
-from .model import MODEL_FORMAT, MODEL_VERSION, ExpressionModel, ModelFormatError, model_from_json, model_to_json
+from .model import (
+    MODEL_FORMAT,
+    MODEL_VERSION,
+    ExpressionModel,
+    InputTransform,
+    ModelFormatError,
+    model_from_json,
+    model_to_json,
+)
 from .recognizer import RecognizerOutput, RecognizerState, initial_recognizer_state, recognize_step
 from .svm import SvmConfig, train_linear_svms
 from .train import LabelledRecording, TrainConfig, cross_validated_scores, label_order, train_expression_model
@@ -51,6 +60,7 @@ __all__ = [
     "ExpressionModel",
     "HmmConfig",
     "HmmState",
+    "InputTransform",
     "LabelledRecording",
     "ModelFormatError",
     "RecognizerOutput",
@@ -83,6 +93,7 @@ __all__ = [
     "recognize_step",
     "score_ensembles",
     "standardise",
+    "svm_input",
     "svm_margins",
     "train_ensemble",
     "train_expression_model",

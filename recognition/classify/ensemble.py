@@ -24,6 +24,7 @@ __all__ = [
     "pile_count",
     "train_ensemble",
     "standardise",
+    "svm_input",
     "svm_margins",
     "score_ensembles",
     "decay_weights",
@@ -93,10 +94,12 @@ def train_ensemble(
 
 
 def standardise(model: ExpressionModel, features: np.ndarray) -> np.ndarray:
-    """z = (x − mean) / std for one frame (d,) or many (n, d).
+    """z = (x − mean) / std for one frame (d,) or many (n, d); with an input transform x is first
+    cut to its selected indices, so z has d_sel values.
 
-    Raises ValueError on a wrong length or any NaN/±inf: a missing measurement has no neutral value
-    to impute (the training mean would silently vote), so the caller must drop that frame.
+    Raises ValueError on a wrong length or any NaN/±inf (checked on all d raw values, selected or
+    not): a missing measurement has no neutral value to impute (the training mean would silently
+    vote), so the caller must drop that frame.
     """
     x = np.asarray(features, dtype=np.float64)
     if x.shape[-1] != model.n_features:
@@ -104,12 +107,25 @@ def standardise(model: ExpressionModel, features: np.ndarray) -> np.ndarray:
     bad = np.flatnonzero(~np.isfinite(x.reshape(-1, x.shape[-1])).all(axis=0))
     if bad.size:
         raise ValueError(f"feature vector has non-finite values at index {int(bad[0])}")
+    t = model.transform
+    if t is not None and t.selected is not None:
+        x = x[..., t.selected]
     return (x - model.mean) / model.std
+
+
+def svm_input(model: ExpressionModel, features: np.ndarray) -> np.ndarray:
+    """What the SVMs act on, for one frame (d,) or many (n, d): the standardised features, then
+    the model's projection p = components · (z − projection mean) when it has one."""
+    z = standardise(model, features)
+    t = model.transform
+    if t is not None and t.components is not None:
+        return (z - t.projection_mean) @ t.components.T
+    return z
 
 
 def svm_margins(model: ExpressionModel, features: np.ndarray) -> np.ndarray:
     """(K,) signed margin f_k(x) of every SVM of every label for one frame."""
-    return model.svm_w @ standardise(model, features) + model.svm_b
+    return model.svm_w @ svm_input(model, features) + model.svm_b
 
 
 def score_ensembles(model: ExpressionModel, state: EnsembleState, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

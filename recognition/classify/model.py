@@ -12,8 +12,20 @@ JSON layout, version 1 (all arrays plain JSON numbers):
       "hmm": {"params": {"neutralStay", "neutralLeave", "expressionStay", "expressionSwitch"},
               "thresholds": {"<non-neutral label>": p, ...}, "temperature": τ},
       "beta": β,
-      "trainedWith": {"seed", "t", ...}              # provenance only; inference ignores it
+      "trainedWith": {"seed", "t", ...},             # provenance only; inference ignores it
+      "inputTransform": {                            # optional (absent: the SVMs act on z itself)
+        "selectedIndices": [d_sel],                  # optional: ascending indices into the raw
+                                                     # d-vector (seed 000 [0047]-[0051] region
+                                                     # selection); absent = all d features
+        "projection": {"mean": [d_sel],              # optional PCA ([0060]) after standardising:
+                       "components": [[d_sel] × k]}  # p = components · (z − mean)
+      }
     }
+
+With an ``inputTransform`` a frame x (d = featureCount values, all checked finite) goes
+x → x[selectedIndices] (d_sel) → z = (· − mean) / std (standardisation has d_sel entries) →
+p = components · (z − projection.mean) (k values) → SVM margins w · p + b (w has k entries, or
+d_sel without a projection). A model without the field is exactly the original version 1.
 
 ``weights`` are the initial ensemble weights (1/(tN) after training); the online decay of eq. 12–13
 is runtime state and never written back.
@@ -30,7 +42,15 @@ import numpy as np
 
 from .hmm import HmmConfig, TransitionParams, transition_matrix
 
-__all__ = ["MODEL_FORMAT", "MODEL_VERSION", "ModelFormatError", "ExpressionModel", "model_to_json", "model_from_json"]
+__all__ = [
+    "MODEL_FORMAT",
+    "MODEL_VERSION",
+    "ModelFormatError",
+    "InputTransform",
+    "ExpressionModel",
+    "model_to_json",
+    "model_from_json",
+]
 
 MODEL_FORMAT = "mimic.expression-model"
 MODEL_VERSION = 1
@@ -38,6 +58,30 @@ MODEL_VERSION = 1
 
 class ModelFormatError(ValueError):
     """The JSON is not a valid version-1 expression model; the message names the offending field."""
+
+
+@dataclass(frozen=True)
+class InputTransform:
+    """Feature selection and projection fitted at training time (see the module docstring).
+
+    ``selected`` (d_sel,) ascending indices into the raw d-vector, or None for all of them;
+    ``projection_mean`` (d_sel,) and ``components`` (k, d_sel), both None without a projection.
+    """
+
+    feature_count: int  # d, the raw input length
+    selected: np.ndarray | None = None
+    projection_mean: np.ndarray | None = None
+    components: np.ndarray | None = None
+
+    @property
+    def n_selected(self) -> int:
+        """d_sel: the length of the standardisation vectors."""
+        return self.feature_count if self.selected is None else int(self.selected.shape[0])
+
+    @property
+    def n_outputs(self) -> int:
+        """What the SVMs act on: k with a projection, else d_sel."""
+        return self.n_selected if self.components is None else int(self.components.shape[0])
 
 
 @dataclass(frozen=True)
@@ -52,13 +96,14 @@ class ExpressionModel:
     feature_schema: str | int | float
     mean: np.ndarray  # (d,)
     std: np.ndarray  # (d,), > 0
-    svm_w: np.ndarray  # (K, d), acts on standardised features
+    svm_w: np.ndarray  # (K, d) on standardised features, or (K, transform.n_outputs)
     svm_b: np.ndarray  # (K,)
     svm_start: np.ndarray  # (L + 1,) int
     initial_weights: np.ndarray  # (K,), each label's block sums to 1
     hmm: HmmConfig
     beta: float
     trained_with: dict[str, Any] = field(default_factory=dict)
+    transform: InputTransform | None = None  # selection / projection before the SVMs
 
     @property
     def n_labels(self) -> int:
@@ -67,8 +112,8 @@ class ExpressionModel:
 
     @property
     def n_features(self) -> int:
-        """Feature vector length d."""
-        return int(self.mean.shape[0])
+        """Raw feature vector length d (what a caller passes per frame)."""
+        return int(self.mean.shape[0]) if self.transform is None else self.transform.feature_count
 
     @cached_property
     def svm_owner(self) -> np.ndarray:
@@ -90,7 +135,7 @@ def model_to_json(model: ExpressionModel) -> dict[str, Any]:
             "weights": _floats(model.initial_weights[lo:hi]),
         }
     p = model.hmm.params
-    return {
+    out = {
         "format": MODEL_FORMAT,
         "version": MODEL_VERSION,
         "labels": list(model.labels),
@@ -111,6 +156,18 @@ def model_to_json(model: ExpressionModel) -> dict[str, Any]:
         "beta": float(model.beta),
         "trainedWith": dict(model.trained_with),
     }
+    t = model.transform
+    if t is not None:
+        tj: dict[str, Any] = {}
+        if t.selected is not None:
+            tj["selectedIndices"] = [int(i) for i in t.selected]
+        if t.components is not None:
+            tj["projection"] = {
+                "mean": _floats(t.projection_mean),
+                "components": [_floats(row) for row in t.components],
+            }
+        out["inputTransform"] = tj
+    return out
 
 
 def _num(value: Any, where: str) -> float:
@@ -130,6 +187,39 @@ def _obj(value: Any, where: str) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise ModelFormatError(f"{where} must be an object")
     return value
+
+
+def _selection(value: Any, d: int) -> np.ndarray | None:
+    tj = _obj(value, "inputTransform")
+    raw = tj.get("selectedIndices")
+    if raw is None:
+        return None
+    if not isinstance(raw, list) or not raw:
+        raise ModelFormatError("inputTransform.selectedIndices must be a non-empty array")
+    prev = -1
+    for i, v in enumerate(raw):
+        if isinstance(v, bool) or not isinstance(v, int) or not prev < v < d:
+            raise ModelFormatError(
+                f"inputTransform.selectedIndices[{i}] must be an integer in 0..{d - 1}, above the one before"
+            )
+        prev = v
+    return np.array(raw, dtype=np.int64)
+
+
+def _transform(value: Any, d: int, selected: np.ndarray | None) -> InputTransform:
+    """The transform, its selection already read (standardisation is checked in between, so a wrong
+    featureCount is reported there first, as for a model without a transform)."""
+    tj = _obj(value, "inputTransform")
+    d_sel = d if selected is None else len(selected)
+    mean = components = None
+    if tj.get("projection") is not None:
+        pj = _obj(tj["projection"], "inputTransform.projection")
+        mean = _vec(pj.get("mean"), d_sel, "inputTransform.projection.mean")
+        rows = pj.get("components")
+        if not isinstance(rows, list) or not rows:
+            raise ModelFormatError("inputTransform.projection.components must be a non-empty array of rows")
+        components = np.vstack([_vec(r, d_sel, f"inputTransform.projection.components[{i}]") for i, r in enumerate(rows)])
+    return InputTransform(feature_count=d, selected=selected, projection_mean=mean, components=components)
 
 
 def model_from_json(data: Any) -> ExpressionModel:
@@ -153,11 +243,17 @@ def model_from_json(data: Any) -> ExpressionModel:
     d = root.get("featureCount")
     if isinstance(d, bool) or not isinstance(d, int) or d < 1:
         raise ModelFormatError(f"featureCount must be a positive integer, got {d!r}")
+    # null counts as absent (a schema-validated document may carry "inputTransform": null)
+    has_transform = root.get("inputTransform") is not None
+    selected = _selection(root["inputTransform"], d) if has_transform else None
+    d_sel = d if selected is None else len(selected)
     st = _obj(root.get("standardisation"), "standardisation")
-    mean = _vec(st.get("mean"), d, "standardisation.mean")
-    std = _vec(st.get("std"), d, "standardisation.std")
+    mean = _vec(st.get("mean"), d_sel, "standardisation.mean")
+    std = _vec(st.get("std"), d_sel, "standardisation.std")
     if np.any(std <= 0):
         raise ModelFormatError("standardisation.std must be > 0")
+    transform = _transform(root["inputTransform"], d, selected) if has_transform else None
+    d_svm = d if transform is None else transform.n_outputs
     ens = _obj(root.get("ensembles"), "ensembles")
     ws, bs, iw, start = [], [], [], [0]
     for label in labels:
@@ -167,7 +263,7 @@ def model_from_json(data: Any) -> ExpressionModel:
             raise ModelFormatError(f"ensembles[{label!r}].svms must be a non-empty array")
         for k, s in enumerate(svms):
             s = _obj(s, f"ensembles[{label!r}].svms[{k}]")
-            ws.append(_vec(s.get("w"), d, f"ensembles[{label!r}].svms[{k}].w"))
+            ws.append(_vec(s.get("w"), d_svm, f"ensembles[{label!r}].svms[{k}].w"))
             bs.append(_num(s.get("b"), f"ensembles[{label!r}].svms[{k}].b"))
         w = _vec(e.get("weights"), len(svms), f"ensembles[{label!r}].weights")
         if np.any(w < 0) or not np.sum(w) > 0:
@@ -206,4 +302,5 @@ def model_from_json(data: Any) -> ExpressionModel:
         hmm=HmmConfig(params, thresholds, temperature),
         beta=beta,
         trained_with=dict(trained_with) if isinstance(trained_with, dict) else {},
+        transform=transform,
     )

@@ -37,6 +37,11 @@ def hog_region_groups() -> list[np.ndarray]:
     return [np.arange(o, o + s) for o, s in zip(HOG_REGION_OFFSETS, HOG_REGION_SIZES)]
 
 
+def lbp_region_groups() -> list[np.ndarray]:
+    """The `lbp` block's indices, one group per region of REGIONS (LBP_BINS values each)."""
+    return [np.arange(r * LBP_BINS, (r + 1) * LBP_BINS) for r in range(len(REGIONS))]
+
+
 def _loss_grad(X, Ysign, W, b):
     z = X @ W.T + b  # (n, T)
     m = -Ysign * z
@@ -46,16 +51,69 @@ def _loss_grad(X, Ysign, W, b):
     return g.T @ X, g.sum(axis=0)
 
 
-def _prox(W, groups, t):
-    out = W.copy()
-    for idx in groups:
-        norm = np.sqrt(np.sum(W[:, idx] ** 2))
-        out[:, idx] = 0.0 if norm <= t else W[:, idx] * (1.0 - t / norm)
-    return out
+def _group_index(groups, M):
+    """(M,) group id of every feature (-1 outside every group) when the groups are disjoint, else None."""
+    gid = np.full(M, -1, dtype=np.int64)
+    for j, idx in enumerate(groups):
+        idx = np.asarray(idx, dtype=np.int64)
+        if np.any(gid[idx] >= 0) or len(np.unique(idx)) != len(idx):
+            return None
+        gid[idx] = j
+    return gid
+
+
+def _group_norms(W, groups, gid):
+    if gid is None:
+        return np.array([np.sqrt(np.sum(W[:, idx] ** 2)) for idx in groups])
+    inside = gid >= 0
+    sq = np.einsum("tm,tm->m", W[:, inside], W[:, inside])
+    return np.sqrt(np.bincount(gid[inside], weights=sq, minlength=len(groups)))
+
+
+def _prox(W, groups, t, gid=None):
+    """Group soft-thresholding with per-group thresholds t (scalar or (G,))."""
+    t = np.broadcast_to(np.asarray(t, dtype=np.float64), (len(groups),))
+    if gid is None:
+        out = W.copy()
+        for j, idx in enumerate(groups):
+            norm = np.sqrt(np.sum(W[:, idx] ** 2))
+            out[:, idx] = 0.0 if norm <= t[j] else W[:, idx] * (1.0 - t[j] / norm)
+        return out
+    norms = _group_norms(W, groups, gid)
+    shrink = np.where(norms > t, 1.0 - t / np.where(norms > 0, norms, 1.0), 0.0)
+    scale = np.ones(W.shape[1], dtype=W.dtype)
+    inside = gid >= 0
+    scale[inside] = shrink[gid[inside]]
+    return W * scale
+
+
+def group_scores_at_zero(X: np.ndarray, labels: np.ndarray, groups: Sequence[np.ndarray],
+                         group_weights: Sequence[float] | None = None) -> np.ndarray:
+    """(G,) ||grad_{C_j} L(0, b*)||_2 / w_j: how strongly each group pulls away from zero, b* being
+    the optimal biases alone (log-odds of each task's positives). Group j is non-zero at the optimum
+    of eq. 6 only for lam below its score (strong-rule screening ranks groups by it)."""
+    X = np.asarray(X, dtype=np.float64)
+    Y = np.asarray(labels, dtype=np.float64)
+    if Y.ndim == 1:
+        Y = Y[:, None]
+    Ysign = np.where(Y > 0, 1.0, -1.0)
+    frac = np.clip(np.mean(Ysign > 0, axis=0), 1e-6, 1 - 1e-6)
+    b = np.log(frac / (1 - frac))
+    gW, _ = _loss_grad(X, Ysign, np.zeros((Ysign.shape[1], X.shape[1])), b)
+    w = np.ones(len(groups)) if group_weights is None else np.asarray(group_weights, dtype=np.float64)
+    gid = _group_index(groups, X.shape[1])
+    return _group_norms(gW, groups, gid) / w
+
+
+def lambda_max(X: np.ndarray, labels: np.ndarray, groups: Sequence[np.ndarray],
+               group_weights: Sequence[float] | None = None) -> float:
+    """The smallest lam of eq. 6 at which every group is zero (the largest group score at zero)."""
+    return float(np.max(group_scores_at_zero(X, labels, groups, group_weights))) if len(groups) else 0.0
 
 
 def select_groups(X: np.ndarray, labels: np.ndarray, groups: Sequence[np.ndarray], lam: float = 0.05,
-                  max_iter: int = 2000, tol: float = 1e-7, group_norm_threshold: float = 1e-4) -> RegionSelection:
+                  max_iter: int = 2000, tol: float = 1e-7, group_norm_threshold: float = 1e-4,
+                  group_weights: Sequence[float] | None = None, dtype=np.float64) -> RegionSelection:
     """Eq. 6-8: multi-task l1,2-regularised logistic regression, groups kept by their norm.
 
     Args:
@@ -64,32 +122,41 @@ def select_groups(X: np.ndarray, labels: np.ndarray, groups: Sequence[np.ndarray
         groups: the C_j, index arrays into the M features; need not cover every feature.
         lam: the weight of R(W) (eq. 6's lambda).
         tol: stop when max |W_k - W_{k-1}| falls below it.
+        group_weights: optional w_j > 0 multiplying ||W[:, C_j]|| in R(W) (e.g. sqrt(|C_j|), so
+            groups of different sizes compete fairly); None = all 1, exactly eq. 8.
+        dtype: arithmetic precision (float32 halves the cost of ranking wide appearance blocks).
     """
-    X = np.asarray(X, dtype=np.float64)
-    Y = np.asarray(labels, dtype=np.float64)
+    X = np.asarray(X, dtype=dtype)
+    Y = np.asarray(labels, dtype=dtype)
     if Y.ndim == 1:
         Y = Y[:, None]
-    Ysign = np.where(Y > 0, 1.0, -1.0)
+    Ysign = np.where(Y > 0, 1.0, -1.0).astype(dtype)
     n, M = X.shape
     T = Ysign.shape[1]
-    L = np.linalg.norm(np.hstack([X, np.ones((n, 1))]), 2) ** 2 / (4.0 * n)
+    Xa = np.hstack([X, np.ones((n, 1))])
+    # ||Xa||_2^2 from the smaller Gram matrix (same value as the spectral norm, far cheaper than an SVD).
+    gram = Xa @ Xa.T if n <= M + 1 else Xa.T @ Xa
+    L = float(np.linalg.eigvalsh(gram.astype(np.float64))[-1]) / (4.0 * n)
     step = 1.0 / max(L, 1e-12)
-    W = np.zeros((T, M))
-    b = np.zeros(T)
+    gw = np.ones(len(groups)) if group_weights is None else np.asarray(group_weights, dtype=np.float64)
+    gw = gw.astype(dtype)
+    gid = _group_index(groups, M)
+    W = np.zeros((T, M), dtype=dtype)
+    b = np.zeros(T, dtype=dtype)
     Wy, by, tk = W.copy(), b.copy(), 1.0
     it = 0
     for it in range(1, max_iter + 1):
         gW, gb = _loss_grad(X, Ysign, Wy, by)
-        W_new = _prox(Wy - step * gW, groups, step * lam)
-        b_new = by - step * gb
+        W_new = _prox(Wy - dtype(step) * gW, groups, dtype(step * lam) * gw, gid)
+        b_new = by - dtype(step) * gb
         t_new = (1.0 + np.sqrt(1.0 + 4.0 * tk * tk)) / 2.0
-        mom = (tk - 1.0) / t_new
+        mom = dtype((tk - 1.0) / t_new)
         Wy, by = W_new + mom * (W_new - W), b_new + mom * (b_new - b)
         delta = np.max(np.abs(W_new - W)) if M else 0.0
         W, b, tk = W_new, b_new, t_new
         if delta < tol:
             break
-    norms = np.array([np.sqrt(np.sum(W[:, idx] ** 2)) for idx in groups])
+    norms = _group_norms(W, groups, gid)
     selected = tuple(int(j) for j in np.flatnonzero(norms > group_norm_threshold))
     return RegionSelection(selected, norms, W, b, it)
 

@@ -193,6 +193,30 @@ class HmmDocument(_Doc):
     temperature: float
 
 
+class ProjectionDocument(_Doc):
+    """PCA fitted at training time: p = components · (z − mean), k rows of d_sel values."""
+
+    mean: list[float]
+    components: list[list[float]]
+
+
+class InputTransformDocument(_Doc):
+    """Region selection and PCA in front of the SVMs (recognition.classify.model)."""
+
+    # exclude_if: an absent field stays absent when a document is dumped (export/import round trips).
+    selectedIndices: list[int] | None = Field(
+        default=None,
+        exclude_if=lambda v: v is None,
+        description="Ascending indices into the raw feature vector that are kept (the selected hog/lbp "
+        "regions plus every geometric value); absent means all featureCount values.",
+    )
+    projection: ProjectionDocument | None = Field(
+        default=None,
+        exclude_if=lambda v: v is None,
+        description="Applied to the standardised selected values; the SVMs act on its k outputs.",
+    )
+
+
 class ExpressionModelDocument(_Doc):
     """A trained model exactly as recognition.classify.model.model_to_json writes it (version 1)."""
 
@@ -208,6 +232,13 @@ class ExpressionModelDocument(_Doc):
     hmm: HmmDocument
     beta: float
     trainedWith: dict[str, Any] = Field(default_factory=dict)
+    inputTransform: InputTransformDocument | None = Field(
+        default=None,
+        exclude_if=lambda v: v is None,
+        description="Optional. When present, a frame's featureCount values are cut to selectedIndices, "
+        "standardised (standardisation then has that many entries) and projected; the SVM weights have one "
+        "entry per projected value. Absent: the SVMs act on the standardised features (original version 1).",
+    )
 
 
 class ModelMetadata(_Wire):

@@ -466,6 +466,8 @@ export interface components {
              */
             format: "mimic.expression-model";
             hmm: components["schemas"]["HmmDocument"];
+            /** @description Optional. When present, a frame's featureCount values are cut to selectedIndices, standardised (standardisation then has that many entries) and projected; the SVM weights have one entry per projected value. Absent: the SVMs act on the standardised features (original version 1). */
+            inputTransform?: components["schemas"]["InputTransformDocument"] | null;
             /** Labels */
             labels: string[];
             standardisation: components["schemas"]["StandardisationDocument"];
@@ -685,6 +687,19 @@ export interface components {
             neutralStay: number;
         };
         /**
+         * InputTransformDocument
+         * @description Region selection and PCA in front of the SVMs (recognition.classify.model).
+         */
+        InputTransformDocument: {
+            /** @description Applied to the standardised selected values; the SVMs act on its k outputs. */
+            projection?: components["schemas"]["ProjectionDocument"] | null;
+            /**
+             * Selectedindices
+             * @description Ascending indices into the raw feature vector that are kept (the selected hog/lbp regions plus every geometric value); absent means all featureCount values.
+             */
+            selectedIndices?: number[] | null;
+        };
+        /**
          * ModelMetadata
          * @description The sidecar written next to every model file.
          */
@@ -746,6 +761,16 @@ export interface components {
              * @description 1, 2, ... per set, in training order.
              */
             version: number;
+        };
+        /**
+         * ProjectionDocument
+         * @description PCA fitted at training time: p = components · (z − mean), k rows of d_sel values.
+         */
+        ProjectionDocument: {
+            /** Components */
+            components: number[][];
+            /** Mean */
+            mean: number[];
         };
         /**
          * RecordingData

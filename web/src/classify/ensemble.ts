@@ -24,26 +24,72 @@ export function initialEnsembleState(model: ExpressionModel): EnsembleState {
   return { weights: model.initialWeights.slice() };
 }
 
+function checkFeatures(model: ExpressionModel, features: ArrayLike<number>): void {
+  const d = model.featureCount;
+  if (features.length !== d) throw new FeatureVectorError(`feature vector has length ${features.length}, model expects ${d}`);
+  for (let i = 0; i < d; i++) {
+    if (!Number.isFinite(features[i])) throw new FeatureVectorError(`feature vector has non-finite values at index ${i}`);
+  }
+}
+
+/** z = (x[selected] − mean) / std into `out` (length d_sel); features already checked. */
+function standardiseInto(model: ExpressionModel, features: ArrayLike<number>, out: Float64Array): Float64Array {
+  const sel = model.transform?.selected ?? null;
+  const { mean, std } = model;
+  if (sel) for (let i = 0; i < sel.length; i++) out[i] = (features[sel[i]] - mean[i]) / std[i];
+  else for (let i = 0; i < mean.length; i++) out[i] = (features[i] - mean[i]) / std[i];
+  return out;
+}
+
 /**
- * z = (x − mean) / std. Throws FeatureVectorError on a wrong length or any non-finite value: a
+ * z = (x − mean) / std (x cut to the model's selected indices first, when it has a transform).
+ * Throws FeatureVectorError on a wrong length or any non-finite value among all d raw values: a
  * missing measurement has no neutral value to impute (the training mean would silently vote).
  */
 export function standardise(model: ExpressionModel, features: ArrayLike<number>): Float64Array {
-  const d = model.featureCount;
-  if (features.length !== d) throw new FeatureVectorError(`feature vector has length ${features.length}, model expects ${d}`);
-  const z = new Float64Array(d);
-  for (let i = 0; i < d; i++) {
-    const v = features[i];
-    if (!Number.isFinite(v)) throw new FeatureVectorError(`feature vector has non-finite values at index ${i}`);
-    z[i] = (v - model.mean[i]) / model.std[i];
+  checkFeatures(model, features);
+  return standardiseInto(model, features, new Float64Array(model.mean.length));
+}
+
+// Per-frame scratch for the transform, reused across frames and models (scoring is synchronous,
+// so one buffer pair per thread is enough); grown when a wider model comes along.
+let scratchZ = new Float64Array(0);
+let scratchP = new Float64Array(0);
+
+/**
+ * What the SVMs act on for one frame: z, projected by the model's components when it has them.
+ * Returns a scratch buffer that the next call overwrites; copy it to keep it.
+ */
+function svmInputScratch(model: ExpressionModel, features: ArrayLike<number>): Float64Array {
+  checkFeatures(model, features);
+  const n = model.mean.length;
+  if (scratchZ.length < n) scratchZ = new Float64Array(n);
+  const z = standardiseInto(model, features, scratchZ);
+  const t = model.transform;
+  if (!t || !t.components || !t.projectionMean) return z;
+  const k = t.nOutputs;
+  if (scratchP.length < k) scratchP = new Float64Array(k);
+  const pm = t.projectionMean;
+  for (let i = 0; i < n; i++) z[i] -= pm[i];
+  const c = t.components;
+  for (let r = 0; r < k; r++) {
+    let s = 0;
+    const off = r * n;
+    for (let i = 0; i < n; i++) s += c[off + i] * z[i];
+    scratchP[r] = s;
   }
-  return z;
+  return scratchP;
+}
+
+/** The SVM input of one frame (a fresh copy): z, or components · (z − projection mean). */
+export function svmInput(model: ExpressionModel, features: ArrayLike<number>): Float64Array {
+  return svmInputScratch(model, features).slice(0, model.svmInputCount);
 }
 
 /** (K) signed margin of every SVM of every label for one frame. */
 export function svmMargins(model: ExpressionModel, features: ArrayLike<number>): Float64Array {
-  const z = standardise(model, features);
-  const d = model.featureCount;
+  const z = svmInputScratch(model, features);
+  const d = model.svmInputCount;
   const k = model.svmB.length;
   const m = new Float64Array(k);
   for (let r = 0; r < k; r++) {

@@ -11,6 +11,7 @@ export {
   initialEnsembleState,
   scoreEnsembles,
   standardise,
+  svmInput,
   svmMargins,
   type EnsembleState,
 } from './ensemble';
@@ -24,5 +25,12 @@ export {
   type HmmState,
   type TransitionParams,
 } from './hmm';
-export { MODEL_FORMAT, MODEL_VERSION, ModelFormatError, parseExpressionModel, type ExpressionModel } from './model';
+export {
+  MODEL_FORMAT,
+  MODEL_VERSION,
+  ModelFormatError,
+  parseExpressionModel,
+  type ExpressionModel,
+  type InputTransform,
+} from './model';
 export { initialRecognizerState, recognizeStep, type RecognizerOutput, type RecognizerState } from './recognizer';

@@ -6,9 +6,15 @@
  *     ensembles: { [label]: { svms: [{ w: [d], b }], weights: [tN] } },
  *     hmm: { params: { neutralStay, neutralLeave, expressionStay, expressionSwitch },
  *            thresholds: { [non-neutral label]: p }, temperature },
- *     beta, trainedWith: { seed, t, ... } }
+ *     beta, trainedWith: { seed, t, ... },
+ *     inputTransform?: { selectedIndices?: [d_sel], projection?: { mean: [d_sel], components: [[d_sel] × k] } } }
  * Labels[0] is always the neutral state. Weights are the trained (initial) ensemble weights and are
  * renormalised to unit sum on load, as in Python.
+ *
+ * With `inputTransform` (region selection and PCA fitted at training time) a frame x of
+ * featureCount values goes x → x[selectedIndices] (d_sel) → z = (· − mean) / std (standardisation
+ * has d_sel entries) → p = components · (z − projection.mean) (k) → SVM margins w · p + b, w having
+ * k entries (d_sel without a projection). A model without it is the original version 1.
  */
 
 import { transitionMatrix, type HmmConfig } from './hmm';
@@ -23,6 +29,20 @@ export class ModelFormatError extends Error {
   override name = 'ModelFormatError';
 }
 
+/** Selection + projection in front of the SVMs (see the header). Treat as immutable. */
+export interface InputTransform {
+  /** (d_sel) ascending indices into the raw feature vector, or null for all of them. */
+  readonly selected: Int32Array | null;
+  /** d_sel: the standardisation length. */
+  readonly nSelected: number;
+  /** (d_sel) subtracted from z before the projection, or null without one. */
+  readonly projectionMean: Float64Array | null;
+  /** Row-major (k × d_sel) components, or null without a projection. */
+  readonly components: Float64Array | null;
+  /** What the SVMs act on: k with a projection, else d_sel. */
+  readonly nOutputs: number;
+}
+
 /**
  * A loaded model, ensembles of all labels stacked: SVM rows `svmStart[l]..svmStart[l + 1]` belong
  * to label l. Arrays are shared between sessions — treat them as immutable.
@@ -31,12 +51,17 @@ export interface ExpressionModel {
   readonly labels: readonly string[];
   /** Opaque identifier of the feature extractor the model was trained on. */
   readonly featureSchema: string | number;
-  /** Feature vector length d. */
+  /** Raw feature vector length d (what a caller passes per frame). */
   readonly featureCount: number;
+  /** (d_sel) — d without a transform. */
   readonly mean: Float64Array;
   /** Per-feature std (> 0); z = (x − mean) / std. */
   readonly std: Float64Array;
-  /** Row-major (K × d) SVM weights on standardised features. */
+  /** Null for a plain version-1 model: the SVMs act on z. */
+  readonly transform: InputTransform | null;
+  /** Length of each SVM's w: d, or transform.nOutputs. */
+  readonly svmInputCount: number;
+  /** Row-major (K × svmInputCount) SVM weights. */
   readonly svmW: Float64Array;
   readonly svmB: Float64Array;
   /** (L + 1) row offsets of each label's SVMs. */
@@ -69,6 +94,42 @@ function num(v: unknown, where: string): number {
   return typeof v === 'number' && Number.isFinite(v) ? v : fail(`${where} must be a finite number, got ${String(v)}`);
 }
 
+function parseSelection(v: unknown, d: number): Int32Array | null {
+  const raw = obj(v, 'inputTransform').selectedIndices;
+  if (raw == null) return null;
+  if (!Array.isArray(raw) || raw.length === 0) fail('inputTransform.selectedIndices must be a non-empty array');
+  const selected = new Int32Array(raw.length);
+  let prev = -1;
+  raw.forEach((x, i) => {
+    if (typeof x !== 'number' || !Number.isInteger(x) || !(prev < x && x < d)) {
+      fail(`inputTransform.selectedIndices[${i}] must be an integer in 0..${d - 1}, above the one before`);
+    }
+    selected[i] = x;
+    prev = x;
+  });
+  return selected;
+}
+
+/** The transform, its selection already read (standardisation is checked in between, as in Python). */
+function parseTransform(v: unknown, d: number, selected: Int32Array | null): InputTransform {
+  const tj = obj(v, 'inputTransform');
+  const nSelected = selected ? selected.length : d;
+  let projectionMean: Float64Array | null = null;
+  let components: Float64Array | null = null;
+  let nOutputs = nSelected;
+  if (tj.projection != null) {
+    const pj = obj(tj.projection, 'inputTransform.projection');
+    projectionMean = vec(pj.mean, nSelected, 'inputTransform.projection.mean');
+    const rows = pj.components;
+    if (!Array.isArray(rows) || rows.length === 0) fail('inputTransform.projection.components must be a non-empty array of rows');
+    const comps = new Float64Array(rows.length * nSelected);
+    rows.forEach((r, i) => vec(r, nSelected, `inputTransform.projection.components[${i}]`, comps, i * nSelected));
+    components = comps;
+    nOutputs = rows.length;
+  }
+  return { selected, nSelected, projectionMean, components, nOutputs };
+}
+
 function vec(v: unknown, length: number, where: string, out?: Float64Array, offset = 0): Float64Array {
   if (!Array.isArray(v) || v.length !== length) {
     fail(`${where} must be an array of ${length} numbers, got ${Array.isArray(v) ? `length ${v.length}` : typeof v}`);
@@ -97,10 +158,16 @@ export function parseExpressionModel(json: unknown): ExpressionModel {
   if (typeof schema !== 'string' && !(typeof schema === 'number' && Number.isFinite(schema))) fail('featureSchema must be a string or number');
   const d = root.featureCount;
   if (typeof d !== 'number' || !Number.isInteger(d) || d < 1) fail(`featureCount must be a positive integer, got ${String(d)}`);
+  // null counts as absent (a schema-validated document may carry "inputTransform": null)
+  const hasTransform = root.inputTransform != null;
+  const selected = hasTransform ? parseSelection(root.inputTransform, d) : null;
+  const dSel = selected ? selected.length : d;
   const st = obj(root.standardisation, 'standardisation');
-  const mean = vec(st.mean, d, 'standardisation.mean');
-  const std = vec(st.std, d, 'standardisation.std');
+  const mean = vec(st.mean, dSel, 'standardisation.mean');
+  const std = vec(st.std, dSel, 'standardisation.std');
   if (std.some((v) => v <= 0)) fail('standardisation.std must be > 0');
+  const transform = hasTransform ? parseTransform(root.inputTransform, d, selected) : null;
+  const dSvm = transform ? transform.nOutputs : d;
 
   const ens = obj(root.ensembles, 'ensembles');
   const blocks = labelList.map((label) => {
@@ -110,7 +177,7 @@ export function parseExpressionModel(json: unknown): ExpressionModel {
     return { label, e, svms: svms as unknown[] };
   });
   const k = blocks.reduce((acc, b) => acc + b.svms.length, 0);
-  const svmW = new Float64Array(k * d);
+  const svmW = new Float64Array(k * dSvm);
   const svmB = new Float64Array(k);
   const svmOwner = new Int32Array(k);
   const initialWeights = new Float64Array(k);
@@ -121,7 +188,7 @@ export function parseExpressionModel(json: unknown): ExpressionModel {
     svms.forEach((s, j) => {
       const where = `ensembles['${label}'].svms[${j}]`;
       const so = obj(s, where);
-      vec(so.w, d, `${where}.w`, svmW, (row + j) * d);
+      vec(so.w, dSvm, `${where}.w`, svmW, (row + j) * dSvm);
       svmB[row + j] = num(so.b, `${where}.b`);
       svmOwner[row + j] = li;
     });
@@ -160,6 +227,8 @@ export function parseExpressionModel(json: unknown): ExpressionModel {
     featureCount: d,
     mean,
     std,
+    transform,
+    svmInputCount: dSvm,
     svmW,
     svmB,
     svmStart,

@@ -51,6 +51,17 @@ describe('classify parity with tests/vectors/classify.v1.json', () => {
     expect(doc.cases.length).toBeGreaterThanOrEqual(5);
   });
 
+  it('covers a model with region selection and a PCA projection (inputTransform)', () => {
+    const withTransform = doc.cases.filter((c) => {
+      const m = parseExpressionModel(doc.models[c.model]);
+      return m.transform?.selected && m.transform.components && m.transform.nSelected < m.featureCount;
+    });
+    expect(withTransform.length, REGENERATE).toBeGreaterThanOrEqual(1);
+    const m = parseExpressionModel(doc.models[withTransform[0].model]);
+    expect(m.svmInputCount).toBe(m.transform!.nOutputs);
+    expect(m.mean.length).toBe(m.transform!.nSelected);
+  });
+
   for (const c of doc.cases) {
     it(`matches case "${c.name}" at every step`, () => {
       const model = parseExpressionModel(doc.models[c.model]);
