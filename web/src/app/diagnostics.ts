@@ -4,6 +4,7 @@
  */
 import type { LiveSession } from './liveSession';
 import type { PipelineMode } from '../inference/frameResult';
+import { StageStats } from '../inference/stageStats';
 
 export interface MimicDiagnostics {
   /** Per-stage timings, fps, frames processed and dropped. */
@@ -17,6 +18,17 @@ export interface MimicDiagnostics {
   lastResult(): unknown;
   /** ms since navigation when the first face was tracked, or null. */
   firstFaceMs(): number | null;
+  /**
+   * Activate a trained expression model (its JSON document, or the JSON text of one), or none with
+   * null — what the worker answers. The worker then computes the features the model needs.
+   */
+  setExpressionModel(model: unknown | string | null): Promise<{ ok: boolean; message: string; labels: readonly string[] }>;
+  /**
+   * The recogniser's per-frame cost in the worker since the last resetStats: stages `features`
+   * (featuresMs), `classify` (ensemble + HMM, classifyMs) and `recognition` (their sum per frame),
+   * plus `recognisedFrames` (frames that got a recognition result).
+   */
+  recognitionStats(): { recognisedFrames: number; stages: ReturnType<StageStats['summary']> };
 }
 
 declare global {
@@ -34,6 +46,19 @@ export function installDiagnostics(session: LiveSession): () => void {
     firstFaceMs = s.firstFrameMs;
     prev(s);
   };
+  // The session's stats record the tracking stages only; the recogniser's go here.
+  const recognition = new StageStats(900);
+  let recognisedFrames = 0;
+  const prevResult = session.tracker.onResult;
+  const onResult: typeof prevResult = (r) => {
+    const { featuresMs, classifyMs } = r.timings;
+    recognition.record('features', featuresMs);
+    recognition.record('classify', classifyMs);
+    if (featuresMs !== undefined || classifyMs !== undefined) recognition.record('recognition', (featuresMs ?? 0) + (classifyMs ?? 0));
+    if (r.recognition) recognisedFrames++;
+    prevResult(r);
+  };
+  session.tracker.onResult = onResult;
   window.mimic = {
     stats: () => ({
       fps: session.stats.fps(),
@@ -41,7 +66,11 @@ export function installDiagnostics(session: LiveSession): () => void {
       droppedFrames: session.tracker.droppedFrames,
       stages: session.stats.summary(),
     }),
-    resetStats: () => session.stats.clear(),
+    resetStats: () => {
+      session.stats.clear();
+      recognition.clear();
+      recognisedFrames = 0;
+    },
     setPipelineMode: (mode) => session.setPipelineMode(mode),
     trackerStatus: () => session.tracker.status,
     lastResult: () => {
@@ -49,8 +78,11 @@ export function installDiagnostics(session: LiveSession): () => void {
       return r ? JSON.parse(JSON.stringify(r, (_k, v) => (ArrayBuffer.isView(v) ? Array.from(v as Float32Array) : v))) : null;
     },
     firstFaceMs: () => firstFaceMs,
+    setExpressionModel: (model) => session.tracker.setModel(typeof model === 'string' ? JSON.parse(model) : model),
+    recognitionStats: () => ({ recognisedFrames, stages: recognition.summary() }),
   };
   return () => {
+    if (session.tracker.onResult === onResult) session.tracker.onResult = prevResult;
     delete window.mimic;
   };
 }
