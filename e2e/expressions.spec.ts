@@ -36,6 +36,15 @@ function trainingClips(dir: string): Record<string, string> {
   return out;
 }
 
+/** The new-set form shows by itself when there is no set yet, behind "New…" otherwise. */
+async function newSet(page: Page, name: string, features?: string) {
+  const toggle = page.getByTestId('new-set-toggle');
+  if (await toggle.isVisible()) await toggle.click();
+  await page.getByTestId('new-set-name').fill(name);
+  if (features) await page.getByTestId('new-set-features').selectOption(features);
+  await page.getByTestId('create-set').click();
+}
+
 async function framesOf(page: Page, label: string): Promise<number> {
   return Number(await page.getByTestId(`expression-${label}`).getAttribute('data-frames'));
 }
@@ -78,9 +87,7 @@ test('teach, train, perform, reload, export and import a custom expression set',
   await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
 
   // A set with the nine measurements of eq. 5 (the seed's geometric features).
-  await page.getByTestId('new-set-name').fill('Astronaut');
-  await page.getByTestId('new-set-features').selectOption('eq5');
-  await page.getByTestId('create-set').click();
+  await newSet(page, 'Astronaut'); // the default features: eq. 5 + mesh + blendshapes
   await expect(page.getByTestId('expressions-message')).toContainText('Set "Astronaut" created');
   await expect(page.getByTestId('expression-neutral')).toBeVisible();
 
@@ -166,8 +173,7 @@ test('teach, train, perform, reload, export and import a custom expression set',
 
 test('bad input gets a clear message and changes nothing', async ({ page }, testInfo) => {
   await page.goto('/');
-  await page.getByTestId('new-set-name').fill('Too small');
-  await page.getByTestId('create-set').click();
+  await newSet(page, 'Too small');
   await expect(page.getByTestId('expression-neutral')).toBeVisible();
 
   // Training a set with only neutral, and no frames at all.

@@ -239,6 +239,7 @@ export function App() {
         {status.message}
         {snapshot && snapshot.faceCount > 0 && <span className="face-count" data-testid="face-count" data-count={snapshot.faceCount}> · {snapshot.faceCount} face{snapshot.faceCount > 1 ? 's' : ''}</span>}
         {notice && <span className="notice" data-testid="notice"> · {notice}</span>}
+        {snapshot?.frameError && <span className="frame-error" data-testid="frame-error"> · Frames are failing: {snapshot.frameError}</span>}
       </div>
 
       <main className="stage">

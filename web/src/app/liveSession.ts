@@ -27,6 +27,8 @@ export interface SessionSnapshot {
   readonly stages: readonly StageSummary[];
   /** performance.now() (ms since navigation) when the first face was tracked. */
   readonly firstFrameMs: number | null;
+  /** The worker's last per-frame failure if it happened in the last two seconds (e.g. a model that does not fit the features). */
+  readonly frameError: string | null;
 }
 
 export function rigSettingsFrom(s: Settings): RigSettings {
@@ -71,6 +73,7 @@ export class LiveSession {
   private featureMode: FeatureMode = 'off';
   private lastSettings: Settings | null = null;
   private frameListeners = new Set<(r: FrameResult) => void>();
+  private lastFrameError: { message: string; atMs: number } | null = null;
   /** Called with each processed result after rendering (blendshape panel, tests). */
   onFrame: (r: FrameResult) => void = () => {};
   onSnapshot: (s: SessionSnapshot) => void = () => {};
@@ -89,6 +92,9 @@ export class LiveSession {
       }
     };
     this.tracker.onStatus = () => this.snapshot(true);
+    this.tracker.onFrameError = (message) => {
+      this.lastFrameError = { message, atMs: performance.now() };
+    };
     this.loop = this.loop.bind(this);
     this.raf = requestAnimationFrame(this.loop);
     void fetch(MODELS.canonicalFaceMesh.url)
@@ -227,6 +233,7 @@ export class LiveSession {
       fps: this.stats.fps(),
       stages: this.stats.summary(),
       firstFrameMs: this.firstFrameMs,
+      frameError: this.lastFrameError && now - this.lastFrameError.atMs < 2000 ? this.lastFrameError.message : null,
     });
   }
 

@@ -85,6 +85,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
   const [undo, setUndo] = useState<Undo | null>(null);
   const [progress, setProgress] = useState<{ what: string; fraction: number } | null>(null);
   const [newSetName, setNewSetName] = useState('');
+  const [showNewSet, setShowNewSet] = useState(false);
   const [newSetPreset, setNewSetPreset] = useState<string>(FEATURE_PRESETS[0].id);
   const [newExpression, setNewExpression] = useState('');
   const [countdownS, setCountdownS] = useState(3);
@@ -218,6 +219,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
       const s = await api.createSet({ name, featureBlocks: [...preset.blocks] });
       setSets(await api.listSets());
       setNewSetName('');
+      setShowNewSet(false);
       await openSet(s.id);
       info(`Set "${s.name}" created. Record neutral first, then add expressions.`);
     } catch (err) {
@@ -494,14 +496,15 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
             <button onClick={() => void deleteSet()} title="Delete this set">Delete</button>
           </>
         )}
-        <button onClick={() => importInput.current?.click()} data-testid="import-set">Import…</button>
+        <button onClick={() => importInput.current?.click()} data-testid="import-set" title="Add a set from an exported file">Import…</button>
+        {sets.length > 0 && !showNewSet && <button onClick={() => setShowNewSet(true)} data-testid="new-set-toggle">New…</button>}
         <input ref={importInput} type="file" accept=".json,application/json" hidden data-testid="import-input" onChange={(e) => {
           const f = e.target.files?.[0];
           if (f) void importSet(f);
           e.target.value = '';
         }} />
       </div>
-      <form className="expr-new-set" onSubmit={(e) => {
+      {(showNewSet || sets.length === 0) && <form className="expr-new-set" onSubmit={(e) => {
         e.preventDefault();
         void createSet();
       }}>
@@ -510,7 +513,8 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
           {FEATURE_PRESETS.map((p) => <option key={p.id} value={p.id}>{p.label}</option>)}
         </select>
         <button type="submit" data-testid="create-set">Create set</button>
-      </form>
+        {sets.length > 0 && <button type="button" onClick={() => setShowNewSet(false)}>Cancel</button>}
+      </form>}
 
       {message && (
         <div className={`expr-message ${message.tone}`} data-testid="expressions-message" data-tone={message.tone} role={message.tone === 'error' ? 'alert' : 'status'}>
@@ -530,10 +534,28 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
 
       {set && (
         <>
+          {model && (
+            <>
+              <ProbabilityPlot ref={plot} thresholds={Object.fromEntries(model.doc.labels.map((l) => [l, thresholdFor(model.doc, tuning, l)]))} />
+              <label className="expr-stickiness">
+                Stickiness
+                <input
+                  type="range" min={Math.log2(STICKINESS_RANGE[0])} max={Math.log2(STICKINESS_RANGE[1])} step={0.25}
+                  value={Math.log2(tuning.stickiness)}
+                  data-testid="stickiness"
+                  onChange={(ev) => setTuning({ ...tuning, stickiness: 2 ** Number(ev.target.value) })}
+                  title="Higher: labels hold longer (no flicker, a little more delay). Lower: faster, twitchier."
+                />
+                <span>×{tuning.stickiness.toFixed(2)}</span>
+                <button onClick={() => setTuning(DEFAULT_TUNING)} title="Back to the trained thresholds and stickiness">Reset</button>
+              </label>
+            </>
+          )}
           <div className="expr-take-settings">
             <label>Countdown <input type="number" min={0} max={10} value={countdownS} onChange={(e) => setCountdownS(Math.max(0, Math.min(10, Number(e.target.value) || 0)))} data-testid="countdown-seconds" /> s</label>
             <label>Take <input type="number" min={0.5} max={5} step={0.5} value={takeS} onChange={(e) => setTakeS(Math.max(0.5, Math.min(5, Number(e.target.value) || 1.5)))} data-testid="take-seconds" /> s</label>
           </div>
+          <div className="muted keys"><kbd>C</kbd> record selected · <kbd>X</kbd> retake its last take · <kbd>↑</kbd><kbd>↓</kbd> select · <kbd>Esc</kbd> cancel · <kbd>Ctrl+Z</kbd> undo</div>
           <ul className="expr-list" data-testid="expression-list">
             {expressions.map((e, i) => {
               const recs = recordings[e.id] ?? [];
@@ -561,7 +583,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
                       {c.phase === 'countdown' ? `Get ready: ${c.secondsLeft}…` : `● Recording — ${c.frames} frames`} <small>(Esc cancels)</small>
                     </div>
                   )}
-                  {recs.length > 0 && (
+                  {e.id === selectedId && recs.length > 0 && (
                     <div className="expr-takes">
                       {recs.map((r) => (
                         <div className="expr-take" key={r.id} data-testid="take">
@@ -575,7 +597,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
                       ))}
                     </div>
                   )}
-                  {model && !e.isNeutral && model.doc.labels.includes(label) && (
+                  {e.id === selectedId && model && !e.isNeutral && model.doc.labels.includes(label) && (
                     <label className="expr-threshold" onClick={(ev) => ev.stopPropagation()}>
                       Threshold
                       <input
@@ -617,19 +639,6 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
 
           {model && (
             <>
-              <ProbabilityPlot ref={plot} thresholds={Object.fromEntries(model.doc.labels.map((l) => [l, thresholdFor(model.doc, tuning, l)]))} />
-              <label className="expr-stickiness">
-                Stickiness
-                <input
-                  type="range" min={Math.log2(STICKINESS_RANGE[0])} max={Math.log2(STICKINESS_RANGE[1])} step={0.25}
-                  value={Math.log2(tuning.stickiness)}
-                  data-testid="stickiness"
-                  onChange={(ev) => setTuning({ ...tuning, stickiness: 2 ** Number(ev.target.value) })}
-                  title="Higher: labels hold longer (no flicker, a little more delay). Lower: faster, twitchier."
-                />
-                <span>×{tuning.stickiness.toFixed(2)}</span>
-                <button onClick={() => setTuning(DEFAULT_TUNING)} title="Back to the trained thresholds and stickiness">Reset</button>
-              </label>
               {confusion && (
                 <details open>
                   <summary>How well they separate (cross-validated)</summary>
