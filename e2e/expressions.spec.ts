@@ -38,6 +38,7 @@ function trainingClips(dir: string): Record<string, string> {
 
 /** The new-set form shows by itself when there is no set yet, behind "New…" otherwise. */
 async function newSet(page: Page, name: string, features?: string) {
+  await expect(page.getByTestId('expressions-panel')).toHaveAttribute('data-loaded', 'true');
   const toggle = page.getByTestId('new-set-toggle');
   if (await toggle.isVisible()) await toggle.click();
   await page.getByTestId('new-set-name').fill(name);

@@ -1,4 +1,6 @@
-// `npm run setup [-- --test]`: install and build everything without starting the server.
+// `npm run setup [-- --train | --test]`: install and build everything without starting the server.
+// --train adds PyTorch and ONNX for the training commands (training/); --test adds the test tools too.
 import { setupApp } from './lib/setup.mjs';
 
-setupApp({ profile: process.argv.includes('--test') ? 'test' : 'app' });
+const profile = process.argv.includes('--test') ? 'test' : process.argv.includes('--train') ? 'train' : 'app';
+setupApp({ profile });

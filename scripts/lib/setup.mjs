@@ -85,12 +85,20 @@ function findPython311() {
   throw new Error('Python 3.11 is needed (python3.11 or python3 on PATH); install it and run again.');
 }
 
-/** The Python virtual environment; `profile` is 'app' or 'test' (requirements/<profile>.txt). */
+/**
+ * Each profile includes the one before it: app (server, no PyTorch) < train (+ PyTorch, ONNX)
+ * < test (+ test tools). A venv set up for a later profile satisfies the earlier ones.
+ */
+export const VENV_PROFILES = ['app', 'train', 'test'];
+
+/** The Python virtual environment for `profile` (requirements/<profile>.txt). */
 export function ensureVenv(profile = 'app') {
+  if (!VENV_PROFILES.includes(profile)) throw new Error(`unknown setup profile ${profile}`);
   const req = `requirements/${profile}.txt`;
-  const hash = hashInputs(['requirements']) + profile;
-  // The test profile is a superset of app, so a test venv also satisfies app.
-  if (fs.existsSync(PYTHON) && (stampOk('venv', hash) || (profile === 'app' && stampOk('venv', hashInputs(['requirements']) + 'test')))) return;
+  const inputs = hashInputs(['requirements']);
+  const satisfied = VENV_PROFILES.slice(VENV_PROFILES.indexOf(profile)).some((p) => stampOk('venv', inputs + p));
+  if (fs.existsSync(PYTHON) && satisfied) return;
+  const hash = inputs + profile;
   if (!fs.existsSync(PYTHON)) {
     log('python', 'creating .venv');
     run(findPython311(), ['-m', 'venv', VENV]);

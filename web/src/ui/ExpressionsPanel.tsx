@@ -73,6 +73,7 @@ function grabThumbnail(el: HTMLVideoElement | HTMLImageElement | undefined, mirr
 
 export function ExpressionsPanel({ session, settings, cutoutSlots }: ExpressionsPanelProps) {
   const [sets, setSets] = useState<ExpressionSetSummary[]>([]);
+  const [loaded, setLoaded] = useState(false);
   const [set, setSet] = useState<ExpressionSet | null>(null);
   const [recordings, setRecordings] = useState<Record<number, Recording[]>>({});
   const [selectedId, setSelectedId] = useState<number | null>(null);
@@ -160,15 +161,19 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
         }
       } catch (err) {
         fail(err);
+      } finally {
+        setLoaded(true);
       }
     })();
     // eslint-disable-next-line react-hooks/exhaustive-deps
   }, []);
 
-  // The live worker computes this set's features (needed to record), and nothing when no set is open.
+  // The live worker computes the set's full feature blocks only while a take is being prepared or
+  // recorded (from the countdown on); otherwise only what the active model reads (the pipeline adds that).
+  const capturing = capture !== null;
   useEffect(() => {
-    session.setFeatureMode(set ? featureModeFor(set.featureBlocks) : 'off');
-  }, [session, set]);
+    session.setFeatureMode(set && capturing ? featureModeFor(set.featureBlocks) : 'off');
+  }, [session, set, capturing]);
 
   // The set's current model, fetched when it changes.
   const currentModelId = set?.currentModelId ?? null;
@@ -343,6 +348,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
     if (!source) return fail(new Error('Start the camera (or open a video) first — or upload clips for this expression.'));
     setMessage(null);
     const blocks = set.featureBlocks as RecordingBuilder['blocks'];
+    session.setFeatureMode(featureModeFor(blocks)); // now, so not even a countdown of 0 loses frames
     let cancelled = false;
     let timers: ReturnType<typeof setTimeout>[] = [];
     let unsubscribe = () => {};
@@ -479,7 +485,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
   const captureFor = (id: number) => (capture && capture.expressionId === id ? capture : null);
 
   return (
-    <section className="expressions" data-testid="expressions-panel" data-set-id={set?.id ?? ''} data-model-id={model?.id ?? ''}>
+    <section className="expressions" data-testid="expressions-panel" data-set-id={set?.id ?? ''} data-model-id={model?.id ?? ''} data-loaded={loaded}>
       <div className="expr-sets">
         <select
           aria-label="Expression set"
