@@ -65,43 +65,114 @@ export function isValidCrop(crop: ArrayLike<number>): boolean {
 }
 
 const N_PX = GRID_CELLS * CELL_PX;
-// LBP neighbours p = 0..7 as [dy, dx]; the order fixes the bit weights.
-const LBP_NEIGHBOURS = [[0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0], [1, 1]] as const;
+const N_CELLS = GRID_CELLS * GRID_CELLS;
+// LBP neighbours p = 0..7 as [dy, dx]; the order fixes the bit weights (unrolled in lbpCode).
+// [[0, 1], [-1, 1], [-1, 0], [-1, -1], [0, -1], [1, -1], [1, 0], [1, 1]]
 
-/** HoG cell histograms, flat [(row·8 + col)·9 + bin], magnitude votes, unnormalised. */
-export function hogCellHistograms(crop: GreyCrop): Float64Array {
-  const S = CROP_SIZE_PX;
-  const o = GRID_ORIGIN_PX;
-  const hist = new Float64Array(GRID_CELLS * GRID_CELLS * HOG_BINS);
+/**
+ * Regions of the grid to compute: ascending region indices (into REGIONS), or null for all 225.
+ * Values of the regions left out are 0 (finite), so a model that never reads them sees a vector of
+ * the right length; the computed regions are bit-identical to the full computation.
+ */
+export type RegionSubset = readonly number[] | null;
+
+/** Mask (GRID_CELLS² entries, 1 = needed) of the cells that `regions` cover; every cell for null. */
+export function cellsOfRegions(regions: RegionSubset): Uint8Array {
+  const mask = new Uint8Array(N_CELLS);
+  if (regions === null) return mask.fill(1);
+  for (const k of regions) {
+    const reg = REGIONS[k];
+    if (!reg) throw new RangeError(`region ${k} outside 0..${REGIONS.length - 1}`);
+    const [r0, c0, rows, cols] = reg;
+    for (let r = r0; r < r0 + rows; r++) for (let c = c0; c < c0 + cols; c++) mask[r * GRID_CELLS + c] = 1;
+  }
+  return mask;
+}
+
+const ALL_REGIONS: readonly number[] = REGIONS.map((_, k) => k);
+const ALL_CELLS = cellsOfRegions(null);
+
+interface HogLut {
+  readonly bin: Uint8Array;
+  readonly w0: Float64Array;
+  readonly w1: Float64Array;
+}
+let hogLutCache: HogLut | null = null;
+
+/**
+ * The per-pixel vote for every integer gradient (gx, gy) in [-255, 255]², at index
+ * (gx + 255)·511 + (gy + 255): lower bin b0 and the votes (1 − f)·|g| to b0 and f·|g| to b0 + 1,
+ * computed once with exactly the per-pixel formula (so the sums are bit-identical to it).
+ */
+function hogLut(): HogLut {
+  if (hogLutCache) return hogLutCache;
+  const n = 511 * 511;
+  const bin = new Uint8Array(n);
+  const w0 = new Float64Array(n);
+  const w1 = new Float64Array(n);
   const binWidth = Math.PI / HOG_BINS;
-  for (let yy = 0; yy < N_PX; yy++) {
-    const y = o + yy;
-    const cellRow = Math.floor(yy / CELL_PX);
-    for (let xx = 0; xx < N_PX; xx++) {
-      const x = o + xx;
-      const gx = crop[y * S + x + 1] - crop[y * S + x - 1];
-      const gy = crop[(y + 1) * S + x] - crop[(y - 1) * S + x];
+  for (let gx = -255; gx <= 255; gx++) {
+    for (let gy = -255; gy <= 255; gy++) {
+      const g = (gx + 255) * 511 + (gy + 255);
       const mag = Math.sqrt(gx * gx + gy * gy);
       let theta = Math.atan2(gy, gx);
       if (theta < 0) theta += Math.PI;
       const pos = theta / binWidth;
       const f0 = Math.floor(pos);
       const f = pos - f0;
-      const b0 = ((f0 % HOG_BINS) + HOG_BINS) % HOG_BINS;
-      const b1 = (b0 + 1) % HOG_BINS;
-      const base = (cellRow * GRID_CELLS + Math.floor(xx / CELL_PX)) * HOG_BINS;
-      hist[base + b0] += (1 - f) * mag;
-      hist[base + b1] += f * mag;
+      bin[g] = ((f0 % HOG_BINS) + HOG_BINS) % HOG_BINS;
+      w0[g] = (1 - f) * mag;
+      w1[g] = f * mag;
+    }
+  }
+  hogLutCache = { bin, w0, w1 };
+  return hogLutCache;
+}
+
+/** Build HoG's lookup tables now (~15 ms once per thread) instead of on the first crop. */
+export function prepareHog(): void {
+  hogLut();
+}
+
+/**
+ * HoG cell histograms, flat [(row·8 + col)·9 + bin], magnitude votes, unnormalised.
+ * @param cells optional mask from cellsOfRegions: cells left out stay 0.
+ */
+export function hogCellHistograms(crop: GreyCrop, cells: Uint8Array = ALL_CELLS): Float64Array {
+  const S = CROP_SIZE_PX;
+  const o = GRID_ORIGIN_PX;
+  const hist = new Float64Array(N_CELLS * HOG_BINS);
+  const lut = hogLut();
+  // Cell by cell; within a cell the pixels are visited in the same (row-major) order as a sweep of
+  // the whole grid, so every bin sums the same terms in the same order.
+  for (let cell = 0; cell < N_CELLS; cell++) {
+    if (!cells[cell]) continue;
+    const base = cell * HOG_BINS;
+    const y0 = o + Math.floor(cell / GRID_CELLS) * CELL_PX;
+    const x0 = o + (cell % GRID_CELLS) * CELL_PX;
+    for (let y = y0; y < y0 + CELL_PX; y++) {
+      const row = y * S;
+      for (let x = x0; x < x0 + CELL_PX; x++) {
+        const i = row + x;
+        const g = (crop[i + 1] - crop[i - 1] + 255) * 511 + (crop[i + S] - crop[i - S] + 255);
+        const b0 = lut.bin[g];
+        hist[base + b0] += lut.w0[g];
+        hist[base + (b0 + 1 === HOG_BINS ? 0 : b0 + 1)] += lut.w1[g];
+      }
     }
   }
   return hist;
 }
 
-/** The `hog` block (HOG_SIZE values) of a 100×100 grey crop. */
-export function hogFeatures(crop: GreyCrop): Float64Array {
-  const cells = hogCellHistograms(crop);
+/**
+ * The `hog` block (HOG_SIZE values) of a 100×100 grey crop.
+ * @param regions optional subset of regions to compute (see RegionSubset); the others are 0.
+ */
+export function hogFeatures(crop: GreyCrop, regions: RegionSubset = null): Float64Array {
+  const cells = hogCellHistograms(crop, regions === null ? ALL_CELLS : cellsOfRegions(regions));
   const out = new Float64Array(HOG_SIZE);
-  REGIONS.forEach(([r0, c0, rows, cols], k) => {
+  for (const k of regions ?? ALL_REGIONS) {
+    const [r0, c0, rows, cols] = REGIONS[k];
     let o = HOG_REGION_OFFSETS[k];
     const start = o;
     let ss = 0;
@@ -117,8 +188,24 @@ export function hogFeatures(crop: GreyCrop): Float64Array {
     }
     const inv = 1 / Math.sqrt(ss + HOG_EPS * HOG_EPS);
     for (let i = start; i < o; i++) out[i] *= inv;
-  });
+  }
   return out;
+}
+
+/** LBP code (0..255) of pixel `i` (flat index into a 100-wide crop). */
+function lbpCode(crop: GreyCrop, i: number): number {
+  const S = CROP_SIZE_PX;
+  const c = crop[i];
+  return (
+    (crop[i + 1] >= c ? 1 : 0) |
+    (crop[i - S + 1] >= c ? 2 : 0) |
+    (crop[i - S] >= c ? 4 : 0) |
+    (crop[i - S - 1] >= c ? 8 : 0) |
+    (crop[i - 1] >= c ? 16 : 0) |
+    (crop[i + S - 1] >= c ? 32 : 0) |
+    (crop[i + S] >= c ? 64 : 0) |
+    (crop[i + S + 1] >= c ? 128 : 0)
+  );
 }
 
 /** u2 LBP labels (0..58) of the described 96×96 area, row-major. */
@@ -127,39 +214,40 @@ export function lbpLabels(crop: GreyCrop): Uint8Array {
   const o = GRID_ORIGIN_PX;
   const labels = new Uint8Array(N_PX * N_PX);
   for (let yy = 0; yy < N_PX; yy++) {
-    for (let xx = 0; xx < N_PX; xx++) {
-      const y = o + yy;
-      const x = o + xx;
-      const centre = crop[y * S + x];
-      let code = 0;
-      for (let p = 0; p < 8; p++) {
-        const [dy, dx] = LBP_NEIGHBOURS[p];
-        if (crop[(y + dy) * S + x + dx] >= centre) code |= 1 << p;
-      }
-      labels[yy * N_PX + xx] = LBP_UNIFORM_LABEL[code];
-    }
+    const row = (o + yy) * S + o;
+    for (let xx = 0; xx < N_PX; xx++) labels[yy * N_PX + xx] = LBP_UNIFORM_LABEL[lbpCode(crop, row + xx)];
   }
   return labels;
 }
 
-/** The `lbp` block (LBP_SIZE values) of a 100×100 grey crop: per-region label fractions. */
-export function lbpFeatures(crop: GreyCrop): Float64Array {
-  const labels = lbpLabels(crop);
-  const cellCounts = new Float64Array(GRID_CELLS * GRID_CELLS * LBP_BINS);
-  for (let yy = 0; yy < N_PX; yy++) {
-    for (let xx = 0; xx < N_PX; xx++) {
-      const cell = Math.floor(yy / CELL_PX) * GRID_CELLS + Math.floor(xx / CELL_PX);
-      cellCounts[cell * LBP_BINS + labels[yy * N_PX + xx]] += 1;
+/**
+ * The `lbp` block (LBP_SIZE values) of a 100×100 grey crop: per-region label fractions.
+ * @param regions optional subset of regions to compute (see RegionSubset); the others are 0.
+ */
+export function lbpFeatures(crop: GreyCrop, regions: RegionSubset = null): Float64Array {
+  const S = CROP_SIZE_PX;
+  const o = GRID_ORIGIN_PX;
+  const cells = regions === null ? ALL_CELLS : cellsOfRegions(regions);
+  // Integer counts: exact whatever the order.
+  const cellCounts = new Int32Array(N_CELLS * LBP_BINS);
+  for (let cell = 0; cell < N_CELLS; cell++) {
+    if (!cells[cell]) continue;
+    const base = cell * LBP_BINS;
+    const y0 = o + Math.floor(cell / GRID_CELLS) * CELL_PX;
+    const x0 = o + (cell % GRID_CELLS) * CELL_PX;
+    for (let y = y0; y < y0 + CELL_PX; y++) {
+      for (let x = x0, i = y * S + x0; x < x0 + CELL_PX; x++, i++) cellCounts[base + LBP_UNIFORM_LABEL[lbpCode(crop, i)]]++;
     }
   }
   const out = new Float64Array(LBP_SIZE);
-  REGIONS.forEach(([r0, c0, rows, cols], k) => {
+  for (const k of regions ?? ALL_REGIONS) {
+    const [r0, c0, rows, cols] = REGIONS[k];
     const pixels = rows * cols * CELL_PX * CELL_PX;
     for (let b = 0; b < LBP_BINS; b++) {
       let n = 0;
       for (let r = r0; r < r0 + rows; r++) for (let c = c0; c < c0 + cols; c++) n += cellCounts[(r * GRID_CELLS + c) * LBP_BINS + b];
       out[k * LBP_BINS + b] = n / pixels;
     }
-  });
+  }
   return out;
 }

@@ -10,3 +10,4 @@ export * from './landmarks';
 export * from './normalize';
 export * from './schema';
 export * from './selection';
+export * from './needs';

@@ -10,7 +10,7 @@ import { decomposeFaceMatrix } from '../geometry/pose';
 import { landmarkBox, selectFace } from './faceSelection';
 import type { FeatureMode, FrameResult, PipelineMode, StageTimings } from './frameResult';
 import { loadRecognizer, recognitionStep, resetRecognizer, type LoadedRecognizer } from './recognition';
-import { extractFeatures, normalizeFace, type AffinePxToCrop, type FeatureFailure, type FeatureSuccess, type GreyCrop, type NormalizedPoint } from '../features';
+import { extractFeatures, needsNoCrop, normalizeFace, type AffinePxToCrop, type AppearanceNeeds, type FeatureBlocks, type FeatureFailure, type FeatureSuccess, type GreyCrop, type NormalizedPoint } from '../features';
 import type { FaceSelection } from './protocol';
 
 /** What the landmarker reports for one frame, every face. */
@@ -95,7 +95,11 @@ export function nextTimestamp(state: PipelineState, sourceTimestampMs: number): 
 
 const now = () => performance.now();
 
-/** The recogniser's feature blocks for one face (see features/): geometry always, appearance on request. */
+/**
+ * The recogniser's feature blocks for one face (see features/): geometry always, appearance on request.
+ * @param needs optional: only these crop regions (the others 0; see extractFeatures), and no crop
+ *   at all when they read none.
+ */
 export function faceFeatures(
   image: FrameImage,
   landmarks: Float32Array,
@@ -104,13 +108,21 @@ export function faceFeatures(
   heightPx: number,
   mode: Exclude<FeatureMode, 'off'>,
   makeCrop: CropMaker | undefined,
+  needs: AppearanceNeeds | null = null,
 ): FeatureSuccess | FeatureFailure {
   const points: NormalizedPoint[] = [];
   for (let i = 0; i + 2 < landmarks.length; i += 3) points.push({ x: landmarks[i], y: landmarks[i + 1], z: landmarks[i + 2] });
   const frame = normalizeFace(points, widthPx, heightPx);
   if (!frame.ok) return frame;
-  const crop = mode === 'all' && makeCrop ? makeCrop(image, frame.matrixPxToCrop) : null;
-  return extractFeatures(frame, blendshapes, crop);
+  if (mode !== 'all') return extractFeatures(frame, blendshapes, null);
+  const crop = makeCrop && !needsNoCrop(needs) ? makeCrop(image, frame.matrixPxToCrop) : null;
+  return extractFeatures(frame, blendshapes, crop, needs);
+}
+
+/** The same success without `hog` and `lbp` (partial blocks that are the model's business only). */
+function withoutCropBlocks(f: FeatureSuccess): FeatureSuccess {
+  const { hog: _hog, lbp: _lbp, ...rest } = f.blocks;
+  return { ok: true, blocks: rest as FeatureBlocks };
 }
 
 export function processFrame(state: PipelineState, input: FrameInput, models: PipelineModels): [PipelineState, FrameResult] {
@@ -152,16 +164,20 @@ export function processFrame(state: PipelineState, input: FrameInput, models: Pi
   const asked = input.features ?? 'off';
   const needed = state.recognizer?.featureMode ?? 'off';
   const featureMode = FEATURE_RANK[needed] > FEATURE_RANK[asked] ? needed : asked;
-  const features =
+  // Crop blocks that only the model wants (nobody asked for 'all', e.g. to record them): compute
+  // just the regions it reads. Those partial blocks go to the model, not into the result.
+  const needs = featureMode === 'all' && asked !== 'all' ? (state.recognizer?.needs ?? null) : null;
+  const computed =
     input.mode === 'full' && featureMode !== 'off' && landmarks
-      ? faceFeatures(input.image, landmarks, blendshapes, width, height, featureMode, models.makeCrop)
+      ? faceFeatures(input.image, landmarks, blendshapes, width, height, featureMode, models.makeCrop, needs)
       : null;
+  const features = needs && computed?.ok ? withoutCropBlocks(computed) : computed;
   const t4 = now();
 
   let recognizer = state.recognizer;
   let recognition = null;
   if (recognizer && input.mode === 'full') {
-    [recognizer, recognition] = recognitionStep(recognizer, features?.ok ? features.blocks : null);
+    [recognizer, recognition] = recognitionStep(recognizer, computed?.ok ? computed.blocks : null);
   }
   const t5 = now();
 

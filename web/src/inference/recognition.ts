@@ -3,7 +3,7 @@
  * its per-session state; each frame's feature blocks → ensemble scores, HMM posterior, label.
  * Pure state-in/state-out; runs in the worker, in batch mode and in tests.
  */
-import { concatBlocks, BLOCK_NAMES, FEATURE_SCHEMA_VERSION, type BlockName, type FeatureBlocks } from '../features';
+import { concatBlocks, neededRegions, prepareHog, BLOCK_NAMES, FEATURE_SCHEMA_VERSION, type AppearanceNeeds, type BlockName, type FeatureBlocks } from '../features';
 import { initialRecognizerState, parseExpressionModel, recognizeStep, type ExpressionModel, type RecognizerState } from '../classify';
 import type { FeatureMode } from './frameResult';
 
@@ -13,6 +13,11 @@ export interface LoadedRecognizer {
   readonly blocks: readonly BlockName[];
   /** The worker must compute at least these features for the model. */
   readonly featureMode: Exclude<FeatureMode, 'off'>;
+  /**
+   * The crop regions the model reads (from its selection), for extractFeatures' `needs`; null when
+   * it reads every value. Values outside them are never read, so computing them as 0 changes nothing.
+   */
+  readonly needs: AppearanceNeeds | null;
   readonly state: RecognizerState;
 }
 
@@ -48,12 +53,11 @@ export function parseFeatureSchema(schema: string | number): BlockName[] {
 export function loadRecognizer(json: unknown): LoadedRecognizer {
   const model = parseExpressionModel(json);
   const blocks = parseFeatureSchema(model.featureSchema);
-  return {
-    model,
-    blocks,
-    featureMode: blocks.includes('hog') || blocks.includes('lbp') ? 'all' : 'geometry',
-    state: initialRecognizerState(model),
-  };
+  const featureMode = blocks.includes('hog') || blocks.includes('lbp') ? 'all' : 'geometry';
+  const needs = featureMode === 'all' ? neededRegions(blocks, model.transform?.selected ?? null) : null;
+  // Build HoG's lookup tables now rather than on the first frame (~15 ms once).
+  if (needs === null ? blocks.includes('hog') : needs.hog === null || needs.hog.length > 0) prepareHog();
+  return { model, blocks, featureMode, needs, state: initialRecognizerState(model) };
 }
 
 /** Start a new performance: trained weights back, HMM back to neutral. */
@@ -61,13 +65,17 @@ export function resetRecognizer(r: LoadedRecognizer): LoadedRecognizer {
   return { ...r, state: initialRecognizerState(r.model) };
 }
 
+let inputScratch: Float64Array = new Float64Array(0);
+
 /**
  * One frame. Without features (no face, or extraction failed) nothing is decided and the state is
  * kept, so a dropped frame does not reset the smoothing.
  */
 export function recognitionStep(r: LoadedRecognizer, features: FeatureBlocks | null): [LoadedRecognizer, RecognitionResult | null] {
   if (!features) return [r, null];
-  const x = concatBlocks(features, r.blocks);
+  // The input vector is read during the step only: one buffer per thread, grown as needed.
+  const x = concatBlocks(features, r.blocks, inputScratch);
+  if (x.buffer !== inputScratch.buffer) inputScratch = x;
   if (x.length !== r.model.featureCount) {
     throw new Error(`the model expects ${r.model.featureCount} features, the frame has ${x.length}`);
   }
