@@ -1,0 +1,158 @@
+"""Export a trained CNN / r-CNN checkpoint to ONNX, check it, and write test vectors for the browser.
+
+Usage:
+    python -m training.cnn.export CKPT --out model.onnx [--vectors tests/vectors/cnn_tiny.v1.json]
+        [--opset 17] [--tolerance 1e-4]
+
+Graph: input ``image`` float32 (N, 1, S, S), grey pixels / 255 (the 100 x 100 normalised crop for
+the tiny and seed000 presets), N dynamic; the r-CNN adds ``handcrafted`` float32 (N, D), the raw
+HoG + LBP features of the 100 x 100 crop (the PCA is inside the graph). Outputs ``logits`` and
+``probabilities`` (softmax), (N, 7), in labels.CANONICAL_LABELS order. The model's config, labels and
+input description are stored as ONNX metadata (``mimic.cnn``, JSON).
+
+Checks: onnx.checker.check_model(full_check=True); onnxruntime (CPU) against PyTorch on the vector
+inputs plus a random batch of 8: the max abs difference of logits and probabilities is printed and
+must be below --tolerance, else the command fails (exit 1).
+
+Vectors file (format mimic.cnn-vectors v1): a few inputs (uint8 pixels, row-major; the graph input
+is pixels / 255) with the PyTorch outputs, and the tolerance a JS test should use with
+onnxruntime-web (`tolerance.abs`, looser than the CPU check because the wasm backend's kernels
+differ; `measured_ort_cpu_max_abs_diff` is what onnxruntime CPU gave).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from .checkpoint import load_checkpoint
+from .labels import CANONICAL_LABELS
+
+VECTORS_FORMAT = "mimic.cnn-vectors"
+VECTORS_VERSION = 1
+JS_TOLERANCE = 1e-3
+
+
+class _WithSoftmax(torch.nn.Module):
+    def __init__(self, model):
+        super().__init__()
+        self.model = model
+
+    def forward(self, *inputs):
+        logits = self.model(*inputs)
+        return logits, torch.softmax(logits, dim=1)
+
+
+def vector_images(cfg, n: int = 4) -> np.ndarray:
+    """(n, S, S) uint8 inputs: generated expression crops (joy, surprise, anger, neutral ...)."""
+    from .datasets import resize_square
+    from .synthetic import RECIPES, render
+
+    names = ["joy", "surprise", "anger", "neutral", "sadness", "fear", "disgust"]
+    imgs = [render(RECIPES[names[i % len(names)]]) for i in range(n)]
+    return np.stack([resize_square(i, cfg.input_size) for i in imgs])
+
+
+def export(ckpt_path, out, vectors=None, opset: int = 17, tolerance: float = 1e-4, n_vectors: int = 4,
+           log=print) -> dict:
+    """Export, check and compare; returns {'max_abs_diff': ..., 'onnx': path, 'vectors': path|None}."""
+    import onnx
+    import onnxruntime as ort
+
+    model, cfg, ckpt = load_checkpoint(ckpt_path)
+    rcnn = ckpt["kind"] == "rcnn"
+    s = cfg.input_size
+    wrapped = _WithSoftmax(model).eval()
+    input_names = ["image"] + (["handcrafted"] if rcnn else [])
+    dummy = (torch.zeros(1, 1, s, s),) + ((torch.zeros(1, model.handcrafted_dim),) if rcnn else ())
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the TorchScript exporter's deprecation notice
+        torch.onnx.export(wrapped, dummy, str(out), dynamo=False, opset_version=opset, input_names=input_names,
+                          output_names=["logits", "probabilities"],
+                          dynamic_axes={n: {0: "batch"} for n in input_names + ["logits", "probabilities"]})
+    proto = onnx.load(str(out))
+    meta = {"labels": list(CANONICAL_LABELS), "kind": ckpt["kind"], "config": cfg.to_dict(),
+            "input": f"image: float32 (N, 1, {s}, {s}) = grey / 255" + (
+                f"; handcrafted: float32 (N, {model.handcrafted_dim}) = {'+'.join(cfg.handcrafted_blocks)} "
+                "of the 100 x 100 crop" if rcnn else "")}
+    proto.metadata_props.add(key="mimic.cnn", value=json.dumps(meta))
+    onnx.save(proto, str(out))
+    onnx.checker.check_model(str(out), full_check=True)
+    log(f"{out}: ONNX checker passed (opset {opset}, {out.stat().st_size / 1024:.1f} KiB)")
+
+    imgs = vector_images(cfg, n_vectors)
+    rng = np.random.default_rng(0)
+    batches = [imgs, rng.integers(0, 256, size=(8, s, s), dtype=np.uint8)]
+    sess = ort.InferenceSession(str(out), providers=["CPUExecutionProvider"])
+    diff = 0.0
+    results = []
+    for b in batches:
+        feeds = {"image": (b.astype(np.float32) / 255.0)[:, None]}
+        if rcnn:
+            from .handcrafted import handcrafted_features
+
+            feeds["handcrafted"] = handcrafted_features(b, cfg)
+        with torch.no_grad():
+            ref = [t.numpy() for t in wrapped(*(torch.from_numpy(feeds[n]) for n in input_names))]
+        got = sess.run(["logits", "probabilities"], feeds)
+        diff = max(diff, *(float(np.abs(r - g).max()) for r, g in zip(ref, got)))
+        results.append((feeds, ref))
+    log(f"onnxruntime {ort.__version__} vs PyTorch {torch.__version__}: max abs diff {diff:.3g} "
+        f"(tolerance {tolerance:g})")
+    if not diff < tolerance:
+        raise AssertionError(f"onnxruntime differs from PyTorch by {diff:.3g} >= {tolerance:g}")
+
+    vec_path = None
+    if vectors is not None:
+        feeds, (logits, probs) = results[0]
+        cases = []
+        for i in range(len(imgs)):
+            case = {"pixels_u8": imgs[i].reshape(-1).tolist(),
+                    "expected_logits": [round(float(v), 7) for v in logits[i]],
+                    "expected_probabilities": [round(float(v), 7) for v in probs[i]],
+                    "expected_label": CANONICAL_LABELS[int(np.argmax(logits[i]))]}
+            if rcnn:
+                case["handcrafted"] = [round(float(v), 7) for v in feeds["handcrafted"][i]]
+            cases.append(case)
+        doc = {"format": VECTORS_FORMAT, "version": VECTORS_VERSION, "generator": "python -m training.cnn.export",
+               "model_file": out.name, "model_sha256": hashlib.sha256(out.read_bytes()).hexdigest(),
+               "kind": ckpt["kind"], "preset": cfg.preset, "labels": list(CANONICAL_LABELS),
+               "inputs": {"image": {"shape": [1, 1, s, s], "from": "pixels_u8 / 255, row-major"}}
+               | ({"handcrafted": {"shape": [1, model.handcrafted_dim], "from": "handcrafted"}} if rcnn else {}),
+               "outputs": ["logits", "probabilities"],
+               "tolerance": {"abs": JS_TOLERANCE}, "measured_ort_cpu_max_abs_diff": diff, "cases": cases}
+        vec_path = Path(vectors)
+        vec_path.parent.mkdir(parents=True, exist_ok=True)
+        vec_path.write_text(json.dumps(doc, separators=(",", ":")) + "\n")
+        log(f"{vec_path}: {len(cases)} cases")
+    return {"max_abs_diff": diff, "onnx": str(out), "vectors": None if vec_path is None else str(vec_path)}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m training.cnn.export", description=__doc__.split("\n")[0])
+    ap.add_argument("checkpoint", type=Path)
+    ap.add_argument("--out", type=Path, required=True, help="the .onnx file to write")
+    ap.add_argument("--vectors", type=Path, help="also write test vectors (JSON) here")
+    ap.add_argument("--opset", type=int, default=17)
+    ap.add_argument("--tolerance", type=float, default=1e-4, help="onnxruntime vs PyTorch max abs diff")
+    ap.add_argument("--n-vectors", type=int, default=4)
+    args = ap.parse_args(argv)
+    try:
+        export(args.checkpoint, args.out, args.vectors, args.opset, args.tolerance, args.n_vectors)
+    except AssertionError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
