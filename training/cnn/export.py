@@ -2,7 +2,7 @@
 
 Usage:
     python -m training.cnn.export CKPT --out model.onnx [--vectors tests/vectors/cnn_tiny.v1.json]
-        [--opset 17] [--tolerance 1e-4]
+        [--opset 17] [--tolerance 1e-4] [--no-embed-model]
 
 Graph: input ``image`` float32 (N, 1, S, S), grey pixels / 255 (the 100 x 100 normalised crop for
 the tiny and seed000 presets), N dynamic; the r-CNN adds ``handcrafted`` float32 (N, D), the raw
@@ -17,14 +17,22 @@ must be below --tolerance, else the command fails (exit 1).
 Vectors file (format mimic.cnn-vectors v1): a few inputs (uint8 pixels, row-major; the graph input
 is pixels / 255) with the PyTorch outputs, and the tolerance a JS test should use with
 onnxruntime-web (`tolerance.abs`, looser than the CPU check because the wasm backend's kernels
-differ; `measured_ort_cpu_max_abs_diff` is what onnxruntime CPU gave).
+differ; `measured_ort_cpu_max_abs_diff` is what onnxruntime CPU gave). The ONNX model itself is
+embedded (`model_onnx_b64`, its SHA-256 in `model_sha256`) unless --no-embed-model, so the file is
+self-contained; `inputs` / `outputs` give each graph tensor's name, a case's `shape` and the graph's
+`dims` (`batch` symbolic); `provenance` records the command, library versions, the config and what the
+checkpoint was trained on. Nothing time- or machine-dependent is written, so a rerun with the same
+seed and library versions gives the same file.
 """
 
 from __future__ import annotations
 
 import argparse
+import base64
 import hashlib
 import json
+import platform
+import shlex
 import sys
 import warnings
 from pathlib import Path
@@ -60,9 +68,17 @@ def vector_images(cfg, n: int = 4) -> np.ndarray:
     return np.stack([resize_square(i, cfg.input_size) for i in imgs])
 
 
+def _graph_dims(values) -> dict:
+    """{name: [dim, ...]} of ONNX graph inputs / outputs, symbolic dims as their names."""
+    return {v.name: [d.dim_param if d.dim_param else int(d.dim_value) for d in v.type.tensor_type.shape.dim]
+            for v in values}
+
+
 def export(ckpt_path, out, vectors=None, opset: int = 17, tolerance: float = 1e-4, n_vectors: int = 4,
-           log=print) -> dict:
-    """Export, check and compare; returns {'max_abs_diff': ..., 'onnx': path, 'vectors': path|None}."""
+           log=print, embed_model: bool = True, command: str | None = None) -> dict:
+    """Export, check and compare; returns {'max_abs_diff': ..., 'onnx': path, 'vectors': path|None}.
+
+    `command` (the command line that produced the vectors) goes into the vectors' provenance."""
     import onnx
     import onnxruntime as ort
 
@@ -87,6 +103,7 @@ def export(ckpt_path, out, vectors=None, opset: int = 17, tolerance: float = 1e-
     proto.metadata_props.add(key="mimic.cnn", value=json.dumps(meta))
     onnx.save(proto, str(out))
     onnx.checker.check_model(str(out), full_check=True)
+    dims_in, dims_out = _graph_dims(proto.graph.input), _graph_dims(proto.graph.output)
     log(f"{out}: ONNX checker passed (opset {opset}, {out.stat().st_size / 1024:.1f} KiB)")
 
     imgs = vector_images(cfg, n_vectors)
@@ -123,13 +140,33 @@ def export(ckpt_path, out, vectors=None, opset: int = 17, tolerance: float = 1e-
             if rcnn:
                 case["handcrafted"] = [round(float(v), 7) for v in feeds["handcrafted"][i]]
             cases.append(case)
+        model_bytes = out.read_bytes()
+        n_labels = len(CANONICAL_LABELS)
+        provenance = {
+            "command": command, "generator": "training.cnn.export",
+            "versions": {"python": platform.python_version(), "torch": torch.__version__, "onnx": onnx.__version__,
+                         "onnxruntime": ort.__version__, "numpy": np.__version__},
+            "opset": opset, "exporter": "torch.onnx.export (TorchScript, dynamo=False)",
+            "checkpoint": {"file": Path(ckpt_path).name, "epoch": ckpt.get("epoch"), "data": ckpt.get("data"),
+                           "metrics": {k: v for k, v in (ckpt.get("metrics") or {}).items() if k != "seconds"}},
+            "config": cfg.to_dict(),
+            "case_images": "training.cnn.synthetic.render of the recipes " + ", ".join(
+                ["joy", "surprise", "anger", "neutral", "sadness", "fear", "disgust"][:len(imgs)]),
+        }
         doc = {"format": VECTORS_FORMAT, "version": VECTORS_VERSION, "generator": "python -m training.cnn.export",
-               "model_file": out.name, "model_sha256": hashlib.sha256(out.read_bytes()).hexdigest(),
+               "model_file": out.name, "model_sha256": hashlib.sha256(model_bytes).hexdigest(),
+               "model_bytes": len(model_bytes),
                "kind": ckpt["kind"], "preset": cfg.preset, "labels": list(CANONICAL_LABELS),
-               "inputs": {"image": {"shape": [1, 1, s, s], "from": "pixels_u8 / 255, row-major"}}
-               | ({"handcrafted": {"shape": [1, model.handcrafted_dim], "from": "handcrafted"}} if rcnn else {}),
-               "outputs": ["logits", "probabilities"],
-               "tolerance": {"abs": JS_TOLERANCE}, "measured_ort_cpu_max_abs_diff": diff, "cases": cases}
+               "inputs": {"image": {"shape": [1, 1, s, s], "dims": dims_in["image"], "dtype": "float32",
+                                    "from": "pixels_u8 / 255, row-major"}}
+               | ({"handcrafted": {"shape": [1, model.handcrafted_dim], "dims": dims_in["handcrafted"],
+                                   "dtype": "float32", "from": "handcrafted"}} if rcnn else {}),
+               "outputs": {n: {"shape": [1, n_labels], "dims": dims_out[n], "dtype": "float32",
+                               "expected": f"expected_{n}"} for n in ("logits", "probabilities")},
+               "tolerance": {"abs": JS_TOLERANCE}, "measured_ort_cpu_max_abs_diff": diff,
+               "provenance": provenance, "cases": cases}
+        if embed_model:
+            doc["model_onnx_b64"] = base64.b64encode(model_bytes).decode("ascii")
         vec_path = Path(vectors)
         vec_path.parent.mkdir(parents=True, exist_ok=True)
         vec_path.write_text(json.dumps(doc, separators=(",", ":")) + "\n")
@@ -145,9 +182,12 @@ def main(argv=None) -> int:
     ap.add_argument("--opset", type=int, default=17)
     ap.add_argument("--tolerance", type=float, default=1e-4, help="onnxruntime vs PyTorch max abs diff")
     ap.add_argument("--n-vectors", type=int, default=4)
-    args = ap.parse_args(argv)
+    ap.add_argument("--no-embed-model", action="store_true", help="leave the ONNX model out of the vectors")
+    args = ap.parse_args(sys.argv[1:] if argv is None else argv)
+    command = "python -m training.cnn.export " + shlex.join(sys.argv[1:] if argv is None else argv)
     try:
-        export(args.checkpoint, args.out, args.vectors, args.opset, args.tolerance, args.n_vectors)
+        export(args.checkpoint, args.out, args.vectors, args.opset, args.tolerance, args.n_vectors,
+               embed_model=not args.no_embed_model, command=command)
     except AssertionError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -21,7 +22,8 @@ from .synthetic import ROOT, make_synthetic
 from .train import train
 
 
-def smoke(out: Path, vectors: Path | None = None, rcnn: bool = False, n_per_class: int = 40, log=print) -> dict:
+def smoke(out: Path, vectors: Path | None = None, rcnn: bool = False, n_per_class: int = 40, log=print,
+          command: str | None = None) -> dict:
     t0 = time.monotonic()
     cfg = preset("tiny")
     ds = make_synthetic(n_per_class, seed=cfg.seed)
@@ -31,7 +33,8 @@ def smoke(out: Path, vectors: Path | None = None, rcnn: bool = False, n_per_clas
     if not hist[-1]["train_loss"] < hist[0]["train_loss"]:
         raise AssertionError(f"training loss did not fall: {hist[0]['train_loss']:.4f} -> {hist[-1]['train_loss']:.4f}")
     t_train = time.monotonic() - t0 - t_data
-    ex = export(out / "cnn" / "best.pt", out / "cnn" / "model.onnx", vectors, log=log)
+    ex = export(out / "cnn" / "best.pt", out / "cnn" / "model.onnx", vectors, log=log,
+                command=command or "python -m training.cnn.smoke" + (f" --vectors {vectors}" if vectors else ""))
     result = {"data_s": round(t_data, 1), "train_s": round(t_train, 1),
               "first_train_loss": hist[0]["train_loss"], "last_train_loss": hist[-1]["train_loss"],
               "test_accuracy": summary["best"]["test"]["accuracy"], "onnx_max_abs_diff": ex["max_abs_diff"]}
@@ -50,9 +53,10 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / ".cache" / "cnn" / "smoke")
     ap.add_argument("--vectors", type=Path, help="also write the ONNX test vectors here")
     ap.add_argument("--rcnn", action="store_true", help="also train and export the tiny r-CNN")
+    argv = sys.argv[1:] if argv is None else argv
     args = ap.parse_args(argv)
     try:
-        smoke(args.out, args.vectors, args.rcnn)
+        smoke(args.out, args.vectors, args.rcnn, command=" ".join(["python -m training.cnn.smoke", shlex.join(argv)]).strip())
     except AssertionError as e:
         print(f"smoke run failed: {e}", file=sys.stderr)
         return 1
