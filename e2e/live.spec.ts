@@ -25,6 +25,9 @@ test('live puppeteering from the fake camera, fully offline', async ({ page }, t
 
   // Mochi, the morph-target character: its jawOpen morph is what we watch.
   await page.getByLabel('Mesh character').selectOption('mochi');
+  // This test follows the continuous rig; the canonical network's whole-face poses (which pin the
+  // mouth artwork, e.g. surprise) are covered by canonical.spec.ts.
+  await page.getByTestId('canonical-model').selectOption('off');
   await page.getByTestId('start-camera').click();
   const t0 = Date.now();
   await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');

@@ -38,7 +38,7 @@ export default defineConfig({
   projects: [
     {
       name: 'live',
-      testMatch: /live\.spec\.ts/,
+      testMatch: /(live|canonical)\.spec\.ts/,
       use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
     },
     // Custom expressions: clips uploaded, a take recorded from the fake camera, the performance recognised live.

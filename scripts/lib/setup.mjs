@@ -155,16 +155,37 @@ export function ensureLandmarkerBundle() {
 /** WASM runtimes copied out of their npm packages into public/ (served same-origin, never from a CDN). */
 export function ensureWasm() {
   const copies = [
-    [path.join(ROOT, 'node_modules', '@mediapipe', 'tasks-vision', 'wasm'), path.join(ROOT, 'public', 'wasm', 'mediapipe')],
+    [path.join(ROOT, 'node_modules', '@mediapipe', 'tasks-vision', 'wasm'), path.join(ROOT, 'public', 'wasm', 'mediapipe'), null],
+    // onnxruntime-web's plain WASM build (the canonical expression network): the runtime and its loader.
+    [path.join(ROOT, 'node_modules', 'onnxruntime-web', 'dist'), path.join(ROOT, 'public', 'wasm', 'ort'), /^ort-wasm-simd-threaded\.(wasm|mjs)$/],
   ];
-  for (const [src, dst] of copies) {
+  for (const [src, dst, only] of copies) {
     if (!fs.existsSync(src)) throw new Error(`${src} is missing: run npm ci`);
     fs.mkdirSync(dst, { recursive: true });
-    for (const name of fs.readdirSync(src)) {
+    for (const name of fs.readdirSync(src).filter((n) => !only || only.test(n))) {
       const a = path.join(src, name);
       const b = path.join(dst, name);
       if (!fs.existsSync(b) || fs.statSync(b).size !== fs.statSync(a).size) fs.copyFileSync(a, b);
     }
+  }
+}
+
+/**
+ * Converted canonical-expression networks (models/canonical, committed with their converter and
+ * model card) copied to public/models after checking each file against its sidecar's sha256.
+ */
+export function ensureCanonicalModels() {
+  const src = path.join(ROOT, 'models', 'canonical');
+  const dst = path.join(ROOT, 'public', 'models');
+  fs.mkdirSync(dst, { recursive: true });
+  for (const sidecarName of fs.readdirSync(src).filter((n) => n.endsWith('.onnx.json'))) {
+    const sidecar = JSON.parse(fs.readFileSync(path.join(src, sidecarName), 'utf8'));
+    const file = path.join(src, sidecar.file);
+    const actual = sha256File(file);
+    if (actual !== sidecar.sha256) throw new Error(`${file} has sha256 ${actual}, its sidecar says ${sidecar.sha256}: re-run its converter`);
+    const out = path.join(dst, sidecar.file);
+    if (!fs.existsSync(out) || sha256File(out) !== sidecar.sha256) fs.copyFileSync(file, out);
+    fs.copyFileSync(path.join(src, sidecarName), path.join(dst, sidecarName));
   }
 }
 
@@ -182,6 +203,7 @@ export function setupApp({ profile = 'app' } = {}) {
   ensureNodeModules();
   ensureVenv(profile);
   ensureLandmarkerBundle();
+  ensureCanonicalModels();
   ensureWasm();
   ensureWebBuild();
 }

@@ -9,6 +9,7 @@ import type { Character, CutoutCharacter, SwapSlotInfo } from '../characters/typ
 import { CaptureError, listCameras, type CameraInfo } from '../capture/camera';
 import { cameraSource, sourceForFile } from '../capture/frameSource';
 import { ExpressionsPanel } from '../ui/ExpressionsPanel';
+import { CanonicalPanel, type CanonicalPanelHandle } from '../ui/CanonicalPanel';
 import { BlendshapePanel, type BlendshapePanelHandle } from '../ui/BlendshapePanel';
 import { CharacterView } from '../ui/CharacterView';
 import { SettingsPanel } from '../ui/SettingsPanel';
@@ -38,14 +39,19 @@ export function App() {
   const overlay = useRef<HTMLCanvasElement>(null);
   const fileInput = useRef<HTMLInputElement>(null);
   const bsPanel = useRef<BlendshapePanelHandle>(null);
+  const canonicalPanel = useRef<CanonicalPanelHandle>(null);
   const characters = useRef<{ cutout: Character | null; mesh: Character | null }>({ cutout: null, mesh: null });
   const delegateRef = useRef(settings.delegate);
   const maxFacesRef = useRef(settings.maxFaces);
+  const canonicalRef = useRef(settings.canonicalModel);
 
   // Session lifetime = page lifetime.
   useEffect(() => {
     session.onSnapshot = setSnapshot;
-    session.onFrame = (r) => bsPanel.current?.update(r.blendshapes);
+    session.onFrame = (r) => {
+      bsPanel.current?.update(r.blendshapes);
+      canonicalPanel.current?.update(r.timestampMs, r.canonical);
+    };
     session.setOverlayCanvas(overlay.current);
     session.applySettings(settings);
     session.init(settings).catch(() => {
@@ -66,6 +72,10 @@ export function App() {
   useEffect(() => {
     saveSettings(settings);
     session.applySettings(settings);
+    if (settings.canonicalModel !== canonicalRef.current) {
+      canonicalRef.current = settings.canonicalModel;
+      session.setCanonical(settings);
+    }
     if (settings.delegate !== delegateRef.current || settings.maxFaces !== maxFacesRef.current) {
       delegateRef.current = settings.delegate;
       maxFacesRef.current = settings.maxFaces;
@@ -128,11 +138,11 @@ export function App() {
   };
 
   const setRest = async () => {
-    const r = await session.tracker.setRest();
+    const r = await session.setRest();
     setNotice(r.message);
   };
   const resetRest = async () => {
-    const r = await session.tracker.resetRest();
+    const r = await session.resetRest();
     setNotice(r.message);
   };
 
@@ -273,6 +283,19 @@ export function App() {
         <details open className="expressions-details">
           <summary>Expressions</summary>
           <ExpressionsPanel session={session} settings={settings} cutoutSlots={cutoutSlots} />
+        </details>
+        <details open>
+          <summary>Canonical expressions</summary>
+          <CanonicalPanel
+            ref={canonicalPanel}
+            status={
+              settings.canonicalModel === 'off'
+                ? 'Off (Settings → Tracking).'
+                : snapshot?.canonical && !snapshot.canonical.ok
+                  ? snapshot.canonical.message
+                  : null
+            }
+          />
         </details>
         <StatsPanel snapshot={snapshot} />
         <SettingsPanel settings={settings} onChange={setSettings} />

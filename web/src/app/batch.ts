@@ -37,7 +37,7 @@ async function runBatch() {
   // ?features=geometry|all asks for the recogniser's feature blocks in every record.
   const requested = new URLSearchParams(location.search).get('features');
   const features: FeatureMode = requested === 'geometry' || requested === 'all' ? requested : 'off';
-  await tracker.init(trackerConfigFrom({ ...DEFAULT_SETTINGS, maxFaces: 2 }, features));
+  await tracker.init(trackerConfigFrom({ ...DEFAULT_SETTINGS, maxFaces: 2, canonicalModel: 'off' }, features));
   let n = 0;
   // Fetch frame i+1 and post result i-1 while frame i is tracked: the worker never waits on I/O.
   let next = fetchFrame();

@@ -4,14 +4,14 @@
  * (4 Hz) through `onSnapshot`, so per-frame work never goes through React.
  */
 import { SWAP_SLOTS, type Character, type CutoutCharacter } from '../characters/types';
-import { swapsOnChange, type ExpressionBindings, type SwapTracker } from '../characters/expressionBindings';
+import { canonicalSwaps, swapsForLabel, type ExpressionBindings, type SwapTracker } from '../characters/expressionBindings';
 import { DEFAULT_RIG_SETTINGS, type RigSettings } from '../characters/rig';
 import type { FrameSource } from '../capture/frameSource';
 import type { FeatureMode, FrameResult, PipelineMode } from '../inference/frameResult';
 import type { FaceSelection, TrackerConfig } from '../inference/protocol';
 import { StageStats, type StageSummary } from '../inference/stageStats';
 import { TrackerClient, type TrackerStatus } from '../inference/trackerClient';
-import { MEDIAPIPE_WASM_BASE, MODELS } from '../models/manifest';
+import { CANONICAL_MODEL, MEDIAPIPE_WASM_BASE, MODELS, ORT_WASM_BASE } from '../models/manifest';
 import { drawOverlay, uniqueEdges, type OverlayOptions } from '../ui/overlay';
 import type { Settings } from '../state/settings';
 
@@ -29,6 +29,8 @@ export interface SessionSnapshot {
   readonly firstFrameMs: number | null;
   /** The worker's last per-frame failure if it happened in the last two seconds (e.g. a model that does not fit the features). */
   readonly frameError: string | null;
+  /** Whether the canonical network loaded (null: not yet told, or off). */
+  readonly canonical: { readonly ok: boolean; readonly message: string } | null;
 }
 
 export function rigSettingsFrom(s: Settings): RigSettings {
@@ -49,6 +51,8 @@ export function trackerConfigFrom(s: Settings, features: FeatureMode = 'off'): T
     faceSelection: s.faceSelection as FaceSelection,
     rig: rigSettingsFrom(s),
     features,
+    canonical: s.canonicalModel === 'off' ? null : { ...CANONICAL_MODEL, labels: [...CANONICAL_MODEL.labels] },
+    ortWasmBaseUrl: ORT_WASM_BASE,
   };
 }
 
@@ -74,6 +78,7 @@ export class LiveSession {
   private lastSettings: Settings | null = null;
   private frameListeners = new Set<(r: FrameResult) => void>();
   private lastFrameError: { message: string; atMs: number } | null = null;
+  private canonicalRestLabel: string | null = null;
   /** Called with each processed result after rendering (blendshape panel, tests). */
   onFrame: (r: FrameResult) => void = () => {};
   onSnapshot: (s: SessionSnapshot) => void = () => {};
@@ -83,7 +88,7 @@ export class LiveSession {
       this.latest = r;
       this.framesProcessed++;
       this.stats.frameDone(performance.now());
-      for (const k of ['captureMs', 'queueMs', 'landmarksMs', 'poseMs', 'rigMs', 'workerMs'] as const) {
+      for (const k of ['captureMs', 'queueMs', 'landmarksMs', 'poseMs', 'rigMs', 'featuresMs', 'classifyMs', 'canonicalCropMs', 'canonicalMs', 'workerMs'] as const) {
         this.stats.record(k.replace(/Ms$/, ''), r.timings[k]);
       }
       if (r.faceCount > 0) {
@@ -92,6 +97,7 @@ export class LiveSession {
       }
     };
     this.tracker.onStatus = () => this.snapshot(true);
+    this.tracker.onCanonicalStatus = () => this.snapshot(true);
     this.tracker.onFrameError = (message) => {
       this.lastFrameError = { message, atMs: performance.now() };
     };
@@ -108,6 +114,7 @@ export class LiveSession {
   }
 
   async init(settings: Settings): Promise<number> {
+    this.tracker.canonicalStatus = null;
     this.mode = settings.trackingOnly ? 'landmarksOnly' : 'full';
     return this.tracker.init(trackerConfigFrom(settings, this.featureMode));
   }
@@ -124,6 +131,29 @@ export class LiveSession {
     if (mode === this.featureMode) return;
     this.featureMode = mode;
     if (this.lastSettings) this.applySettings(this.lastSettings);
+  }
+
+  /** Switch the canonical network on or off (its own worker; the landmarker keeps running). */
+  setCanonical(settings: Settings) {
+    const c = trackerConfigFrom(settings);
+    this.canonicalRestLabel = null;
+    this.tracker.setCanonical(c.canonical, c.ortWasmBaseUrl);
+    this.snapshot(true);
+  }
+
+  /**
+   * Take the performer's last frames as the rest pose: for the rig, and for the canonical
+   * expressions, whose label at rest (a face that smiles at rest reads as joy) then counts as neutral.
+   */
+  async setRest(): Promise<{ ok: boolean; message: string }> {
+    const r = await this.tracker.setRest();
+    if (r.ok) this.canonicalRestLabel = this.latest?.canonical?.label ?? null;
+    return r;
+  }
+
+  async resetRest(): Promise<{ ok: boolean; message: string }> {
+    this.canonicalRestLabel = null;
+    return this.tracker.resetRest();
   }
 
   /** Run a trained expression model (its JSON document) on every frame, or none. */
@@ -185,7 +215,11 @@ export class LiveSession {
     const r = this.latest;
     if (r && r !== this.rendered) {
       this.rendered = r;
+      // A trained custom set decides the artwork; without one, the canonical network's seven poses do.
       if (r.recognition) this.applyExpression(r.recognition.label);
+      else if (r.canonical) this.applyExpression(r.canonical.label === this.canonicalRestLabel ? 'neutral' : r.canonical.label, true);
+      // Canonical off (or no face): the automatic rig has the artwork back.
+      else this.applyExpression('neutral', true);
       if (r.rig && this.mode === 'full') {
         for (const c of this.characters) {
           const t0 = performance.now();
@@ -211,11 +245,14 @@ export class LiveSession {
   }
 
   /** Swap the cutout's artwork when the smoothed expression label changes (seed 000 [0094]). */
-  private applyExpression(label: string) {
+  private applyExpression(label: string, canonical = false) {
     const cutout = this.characters.find((c): c is CutoutCharacter => c.kind === 'cutout');
     if (!cutout) return;
-    const [tracker, swaps] = swapsOnChange(this.swapTracker, label, this.bindings, cutout.slots);
-    this.swapTracker = tracker;
+    // The tracker key keeps the two sources apart, so switching between them re-applies.
+    const key = canonical ? `canonical:${label}` : label;
+    if (this.swapTracker.label === key) return;
+    this.swapTracker = { label: key };
+    const swaps = canonical ? canonicalSwaps(label, cutout.slots) : swapsForLabel(label, this.bindings, cutout.slots);
     if (swaps) for (const slot of SWAP_SLOTS) cutout.setSwap(slot, swaps[slot]);
   }
 
@@ -233,6 +270,7 @@ export class LiveSession {
       fps: this.stats.fps(),
       stages: this.stats.summary(),
       firstFrameMs: this.firstFrameMs,
+      canonical: this.tracker.canonicalStatus,
       frameError: this.lastFrameError && now - this.lastFrameError.atMs < 2000 ? this.lastFrameError.message : null,
     });
   }

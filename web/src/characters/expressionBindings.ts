@@ -49,3 +49,14 @@ export function swapsOnChange(
   if (tracker.label === label) return [tracker, null];
   return [{ label }, swapsForLabel(label, bindings, slots)];
 }
+
+/**
+ * Without a custom set the canonical recogniser drives the whole-face pose; neutral hands it back
+ * to the automatic rig (every pose pins parts, neutral's closed mouth included); the other slots
+ * stay automatic.
+ */
+export function canonicalSwaps(label: string, slots: readonly SwapSlotInfo[]): SwapState {
+  if (label === NEUTRAL_LABEL) return AUTOMATIC;
+  const has = slots.some((s) => s.slot === 'pose' && s.artwork.some((a) => a.id === label));
+  return { ...AUTOMATIC, pose: has ? label : null };
+}

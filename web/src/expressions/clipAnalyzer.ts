@@ -62,7 +62,7 @@ export async function analyzeFiles(
   }
   const tracker = new TrackerClient();
   try {
-    await tracker.init(trackerConfigFrom({ ...settings, maxFaces: 2 }, featureModeFor(blocks)));
+    await tracker.init(trackerConfigFrom({ ...settings, maxFaces: 2, canonicalModel: 'off' }, featureModeFor(blocks)));
     const out: { file: string; builder: RecordingBuilder }[] = [];
     let clock = 0; // strictly increasing timestamps across files, as the landmarker requires
     for (let i = 0; i < files.length; i++) {

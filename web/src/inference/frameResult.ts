@@ -24,6 +24,10 @@ export interface StageTimings {
   featuresMs?: number;
   /** Ensemble scores, online decay, HMM step and threshold. */
   classifyMs?: number;
+  /** Cutting the canonical network's face crop (in the tracking worker, per frame sent). */
+  canonicalCropMs?: number;
+  /** The canonical network's latest inference + smoothing (in its own worker, off this frame's path). */
+  canonicalMs?: number;
   /** Everything the worker did for this frame. */
   workerMs?: number;
 }
@@ -36,6 +40,18 @@ export type PipelineMode = 'full' | 'landmarksOnly';
  * blocks (eq5, mesh, blendshapes), or all of them including the crop's HoG and LBP.
  */
 export type FeatureMode = 'off' | 'geometry' | 'all';
+
+/** One frame of the canonical recogniser (seed 000's CNN path; web/src/canonical). */
+export interface CanonicalResult {
+  /** CANONICAL_LABELS: neutral first. */
+  readonly labels: readonly string[];
+  /** The network's probabilities for this frame. */
+  readonly probabilities: Float32Array;
+  /** HMM-smoothed posterior. */
+  readonly posterior: Float64Array;
+  /** The smoothed, thresholded label. */
+  readonly label: string;
+}
 
 export interface FrameResult {
   readonly frameId: number;
@@ -63,6 +79,8 @@ export interface FrameResult {
   readonly features: FeatureSuccess | FeatureFailure | null;
   /** The active custom-expression model's result (null without a model or without a face). */
   readonly recognition: RecognitionResult | null;
+  /** The canonical network's seven expressions (absent when it is off, not loaded, or no face). */
+  readonly canonical?: CanonicalResult | null;
   /** Calibrated, smoothed character channels (absent in landmarksOnly mode). */
   readonly rig: RigFrame | null;
   readonly timings: StageTimings;

@@ -3,6 +3,7 @@
  * are checked by the compiler (no `any` in the protocol).
  */
 import type { RigSettings } from '../characters/rig';
+import type { CanonicalModelInfo } from '../canonical/canonicalStage';
 import type { FeatureMode, FrameResult, PipelineMode } from './frameResult';
 
 /** Landmarker delegate: CPU by default; GPU is opt-in because headless/GPU-less browsers emulate it slowly. */
@@ -23,10 +24,16 @@ export interface TrackerConfig {
   readonly rig: RigSettings;
   /** Recogniser features computed per frame ('off' until something uses them). */
   readonly features: FeatureMode;
+  /** The canonical-expression network, or null for none. */
+  readonly canonical: CanonicalModelInfo | null;
+  /** Folder of onnxruntime-web's WASM files (same origin). */
+  readonly ortWasmBaseUrl: string;
 }
 
 export type ToWorker =
   | { readonly type: 'init'; readonly config: TrackerConfig }
+  /** Wire (port: this worker's end of the channel to the canonical worker) or unwire the canonical network. */
+  | { readonly type: 'setCanonical'; readonly port: MessagePort | null; readonly size: number; readonly boxScale: number }
   | { readonly type: 'configure'; readonly faceSelection: FaceSelection; readonly rig: RigSettings; readonly features: FeatureMode }
   | {
       readonly type: 'frame';

@@ -7,6 +7,9 @@ import { makeCrop } from '../features/crop';
 import { createMediaPipeLandmarker } from './landmarker';
 import { INITIAL_PIPELINE_STATE, clearRestPose, imageSize, processFrame, setRecognizerModel, setRestPose, startNewSource, type CropMaker, type LandmarkSource, type PipelineState } from './pipeline';
 import type { FromWorker, ToWorker, TrackerConfig } from './protocol';
+import { CanonicalCropper } from '../canonical/cropper';
+import type { CanonicalReply, CropMessage } from '../canonical/protocol';
+import type { CanonicalResult, FrameResult } from './frameResult';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -20,7 +23,10 @@ console.error = (...args: unknown[]) => {
   else consoleError(...args);
 };
 
-/** Frames reach the worker as ImageBitmap or VideoFrame, both drawable on the crop canvas. */
+/**
+ * Frames reach the worker as ImageBitmap or VideoFrame, both drawable on the crop canvas (a
+ * VideoFrame through a window around the face: see makeCrop).
+ */
 const cropFromFrame: CropMaker = (image, matrix) => {
   if (image instanceof ImageData) throw new Error('the worker receives frames as ImageBitmap or VideoFrame');
   return makeCrop(image, matrix);
@@ -30,6 +36,46 @@ let landmarker: (LandmarkSource & { close(): void }) | null = null;
 let config: TrackerConfig | null = null;
 let state: PipelineState = INITIAL_PIPELINE_STATE;
 let lastAspect = 4 / 3;
+// The canonical network runs in its own worker; this one only cuts the crop and sends it over
+// `canonicalPort`, one in flight, and attaches the newest reply to the next frame's result.
+let canonicalPort: MessagePort | null = null;
+let cropper: CanonicalCropper | null = null;
+let canonicalBusy = false;
+let latestCanonical: CanonicalResult | null = null;
+let canonicalInferMs: number | undefined;
+/** Frames tracked since the last crop was sent: the network sees every second frame at most, the HMM carries the rest. */
+let framesSinceCrop = 0;
+
+function wireCanonical(port: MessagePort | null, info: { size: number; boxScale: number } | null) {
+  canonicalPort?.close();
+  canonicalPort = null;
+  cropper = null;
+  canonicalBusy = false;
+  latestCanonical = null;
+  if (!port || !info) return;
+  canonicalPort = port;
+  cropper = new CanonicalCropper(info);
+  port.onmessage = (e: MessageEvent<CanonicalReply>) => {
+    canonicalBusy = false;
+    if (e.data.type === 'result') {
+      latestCanonical = e.data.result;
+      canonicalInferMs = e.data.inferMs;
+    }
+  };
+}
+
+/** Send this frame's face to the canonical worker if it is free; returns the crop time. */
+function offerCanonicalCrop(image: ImageBitmap | VideoFrame, result: FrameResult): number | undefined {
+  framesSinceCrop++;
+  if (!cropper || !canonicalPort || canonicalBusy || framesSinceCrop < 2 || !result.landmarks || result.mode !== 'full') return undefined;
+  framesSinceCrop = 0;
+  const t0 = performance.now();
+  const rgba = cropper.crop(image, result.landmarks, result.sourceWidthPx, result.sourceHeightPx);
+  if (!rgba) return undefined;
+  canonicalBusy = true;
+  canonicalPort.postMessage({ type: 'crop', rgba, size: (cropper as CanonicalCropper).size } satisfies CropMessage, [rgba.buffer]);
+  return performance.now() - t0;
+}
 
 function send(msg: FromWorker, transfer: Transferable[] = []) {
   self.postMessage(msg, transfer);
@@ -58,8 +104,13 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
     case 'configure':
       if (config) config = { ...config, faceSelection: msg.faceSelection, rig: msg.rig, features: msg.features };
       return;
+    case 'setCanonical':
+      wireCanonical(msg.port, msg.port ? { size: msg.size, boxScale: msg.boxScale } : null);
+      return;
     case 'newSource':
       state = startNewSource(state);
+      latestCanonical = null;
+      canonicalPort?.postMessage({ type: 'reset' } satisfies CropMessage);
       return;
     case 'setRest':
       try {
@@ -107,8 +158,12 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
           { landmarker, makeCrop: cropFromFrame },
         );
         state = next;
-        const timings = { ...result.timings, workerMs: performance.now() - startMs };
-        send({ type: 'result', result: { ...result, timings } });
+        const cropMs = offerCanonicalCrop(image, result);
+        const canonicalTimings = cropMs === undefined ? {} : { canonicalCropMs: cropMs, canonicalMs: canonicalInferMs };
+        const timings = { ...result.timings, ...canonicalTimings, workerMs: performance.now() - startMs };
+        // The canonical result lags by the frames its worker needs; without a face there is none.
+        const canonical = result.landmarks ? latestCanonical : null;
+        send({ type: 'result', result: { ...result, canonical, timings } });
       } catch (err) {
         send({ type: 'frameError', frameId: msg.frameId, message: message(err) });
       } finally {

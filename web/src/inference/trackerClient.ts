@@ -7,6 +7,7 @@
 import type { FeatureMode, FrameResult, PipelineMode } from './frameResult';
 import type { FaceSelection, FromWorker, ToWorker, TrackerConfig } from './protocol';
 import type { RigSettings } from '../characters/rig';
+import type { CanonicalStatusMessage, ToCanonicalWorker } from '../canonical/protocol';
 
 export type TrackerStatus =
   | { readonly kind: 'loading' }
@@ -30,6 +31,7 @@ async function grabFrame(source: ImageBitmapSource): Promise<ImageBitmap | Video
 
 export class TrackerClient {
   private readonly worker: Worker;
+  private canonicalWorker: Worker | null = null;
   private busy = false;
   /** The newest frame offered while busy (replaced by each newer one). */
   private pending: { source: ImageBitmapSource; sourceTimestampMs: number; mode: PipelineMode } | null = null;
@@ -44,6 +46,9 @@ export class TrackerClient {
   onResult: (r: FrameResult) => void = () => {};
   onStatus: (s: TrackerStatus) => void = () => {};
   onFrameError: (message: string) => void = () => {};
+  /** Whether the canonical-expression network loaded (null until the worker says). */
+  canonicalStatus: { ok: boolean; message: string } | null = null;
+  onCanonicalStatus: (s: { ok: boolean; message: string }) => void = () => {};
 
   constructor() {
     this.worker = new Worker(new URL('./tracker.worker.ts', import.meta.url), { type: 'module', name: 'mimic-tracker' });
@@ -110,11 +115,39 @@ export class TrackerClient {
     this.onStatus(this.status);
     this.busy = false;
     this.post({ type: 'init', config });
+    this.setCanonical(config.canonical, config.ortWasmBaseUrl);
     return new Promise((resolve, reject) => this.readyWaiters.push({ resolve, reject }));
   }
 
   configure(faceSelection: FaceSelection, rig: RigSettings, features: FeatureMode = 'off') {
     this.post({ type: 'configure', faceSelection, rig, features });
+  }
+
+  /**
+   * Start (or stop, with null) the canonical network in a worker of its own, wired to the tracking
+   * worker by a channel so crops never pass through this thread. Switching it needs no landmarker reload.
+   */
+  setCanonical(info: TrackerConfig['canonical'], ortWasmBaseUrl: string) {
+    this.canonicalWorker?.terminate();
+    this.canonicalWorker = null;
+    this.canonicalStatus = null;
+    if (!info) {
+      this.post({ type: 'setCanonical', port: null, size: 0, boxScale: 1 });
+      return;
+    }
+    const channel = new MessageChannel();
+    const worker = new Worker(new URL('../canonical/canonical.worker.ts', import.meta.url), { type: 'module', name: 'mimic-canonical' });
+    worker.onmessage = (ev: MessageEvent<CanonicalStatusMessage>) => {
+      this.canonicalStatus = { ok: ev.data.ok, message: ev.data.message };
+      this.onCanonicalStatus(this.canonicalStatus);
+    };
+    worker.onerror = (ev) => {
+      this.canonicalStatus = { ok: false, message: `Canonical expressions unavailable: ${ev.message || 'the worker failed to start'}` };
+      this.onCanonicalStatus(this.canonicalStatus);
+    };
+    worker.postMessage({ type: 'init', info, wasmBaseUrl: ortWasmBaseUrl, port: channel.port2 } satisfies ToCanonicalWorker, [channel.port2]);
+    this.canonicalWorker = worker;
+    this.post({ type: 'setCanonical', port: channel.port1, size: info.size, boxScale: info.boxScale }, [channel.port1]);
   }
 
   newSource() {
@@ -204,6 +237,7 @@ export class TrackerClient {
   }
 
   dispose() {
+    this.canonicalWorker?.terminate();
     this.worker.terminate();
   }
 }

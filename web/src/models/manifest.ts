@@ -29,7 +29,29 @@ export const MODELS = {
     sidecarUrl: null,
     description: 'MediaPipe canonical face topology: 468 vertices, 898 triangles.',
   },
+  canonicalExpressions: {
+    id: 'face-expression',
+    url: '/models/face_expression.onnx',
+    // Converted from npm @vladmandic/face-api 1.7.15 by training/convert/faceapi.py; setup checks it.
+    sha256: '4062abd54926eb3f07db17cb9c738592a874398b3846f4b5494cf6506b1f27d0',
+    sidecarUrl: '/models/face_expression.onnx.json',
+    description: 'face-api FaceExpressionNet (MIT) in ONNX: 7 canonical expressions from a 112x112 RGB face crop.',
+  },
 } as const satisfies Record<string, ModelEntry>;
 
 /** Folder holding MediaPipe's WASM runtime, copied from the @mediapipe/tasks-vision npm package. */
 export const MEDIAPIPE_WASM_BASE = '/wasm/mediapipe';
+
+/** Folder holding onnxruntime-web's WASM runtime, copied from its npm package (trailing slash: ort joins names). */
+export const ORT_WASM_BASE = '/wasm/ort/';
+
+/** How the canonical network is fed (models/canonical/MODEL_CARD_face_expression.md). */
+export const CANONICAL_MODEL = {
+  url: MODELS.canonicalExpressions.url,
+  labels: ['neutral', 'happy', 'sad', 'angry', 'fearful', 'disgusted', 'surprised'],
+  inputName: 'input',
+  outputName: 'probabilities',
+  size: 112,
+  // The tight landmark box scored within 1-3 points of face-api's own detector box; larger boxes lose.
+  boxScale: 1,
+} as const;

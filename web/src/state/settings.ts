@@ -26,6 +26,8 @@ export interface Settings {
   readonly trackingOnly: boolean;
   /** Reopen the camera on page load: set after the camera was started, cleared by Stop. */
   readonly autoStartCamera: boolean;
+  /** The canonical-expression network run on every frame ('off' saves its few ms per frame). */
+  readonly canonicalModel: 'face-expression' | 'off';
 }
 
 export const DEFAULT_SETTINGS: Settings = {
@@ -45,6 +47,7 @@ export const DEFAULT_SETTINGS: Settings = {
   resolution: '640x480',
   trackingOnly: false,
   autoStartCamera: false,
+  canonicalModel: 'face-expression',
 };
 
 const STORAGE_KEY = 'mimic.settings.v1';
@@ -72,6 +75,7 @@ const VALIDATORS: { [K in keyof Settings]: Validator } = {
   resolution: oneOf('640x480', '1280x720', '1920x1080'),
   trackingOnly: isBool,
   autoStartCamera: isBool,
+  canonicalModel: oneOf('face-expression', 'off'),
 };
 
 /** Merge untrusted input over the defaults, keeping only fields that validate. */

@@ -26,6 +26,13 @@ export function SettingsPanel({ settings: s, onChange }: Props) {
           </select>
         </label>
         <label>
+          Canonical expressions{' '}
+          <select value={s.canonicalModel} onChange={(e) => set('canonicalModel', e.target.value as Settings['canonicalModel'])} data-testid="canonical-model">
+            <option value="face-expression">face-api FaceExpressionNet (default)</option>
+            <option value="off">Off</option>
+          </select>
+        </label>
+        <label>
           Faces to look for{' '}
           <select value={s.maxFaces} onChange={(e) => set('maxFaces', Number(e.target.value))}>
             {[1, 2, 3, 4].map((n) => <option key={n} value={n}>{n}</option>)}

@@ -1,0 +1,35 @@
+/**
+ * Messages of the canonical-expression worker. The tracking worker sends it face crops over a
+ * MessagePort (the main thread wires the two at init) and hears results back on the same port;
+ * the main thread hears only whether the network loaded.
+ */
+import type { CanonicalResult } from '../inference/frameResult';
+import type { CanonicalModelInfo } from './canonicalStage';
+
+/** Main thread → canonical worker. */
+export type ToCanonicalWorker = {
+  readonly type: 'init';
+  readonly info: CanonicalModelInfo;
+  readonly wasmBaseUrl: string;
+  /** The tracking worker's end is the other port of the channel. */
+  readonly port: MessagePort;
+};
+
+/** Canonical worker → main thread. */
+export type CanonicalStatusMessage = { readonly type: 'canonical'; readonly ok: boolean; readonly message: string };
+
+/** Tracking worker → canonical worker (over the port). */
+export type CropMessage =
+  | {
+      readonly type: 'crop';
+      /** size × size RGBA, transferred. */
+      readonly rgba: Uint8ClampedArray;
+      readonly size: number;
+    }
+  /** A new source: forget the smoothing. */
+  | { readonly type: 'reset' };
+
+/** Canonical worker → tracking worker (over the port): one per crop. */
+export type CanonicalReply =
+  | { readonly type: 'result'; readonly result: CanonicalResult; readonly inferMs: number }
+  | { readonly type: 'error'; readonly message: string };
