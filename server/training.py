@@ -110,6 +110,9 @@ def _describe_exit(code: int | None) -> str:
     return f"exit code {code}"
 
 
+SINGLE_THREAD_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 class JobRunner:
     """Runs training jobs in worker processes, at most ``max_workers`` at once."""
 
@@ -123,6 +126,10 @@ class JobRunner:
         self._processes: dict[int, multiprocessing.process.BaseProcess] = {}
         self._closing = False
         self._context = multiprocessing.get_context("spawn")  # fork would copy the server's threads and sockets
+        # Workers inherit this: one BLAS thread each. Training's many small matrix products are up to
+        # 40x slower when two BLAS threads fight other work (another job, the browser) for 2 cores.
+        for var in SINGLE_THREAD_ENV:
+            os.environ.setdefault(var, "1")
 
     # --- lifecycle ------------------------------------------------------------------------------
 

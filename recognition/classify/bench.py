@@ -17,6 +17,8 @@ small matrix products many times slower; ``OPENBLAS_NUM_THREADS=1`` shows the un
 from __future__ import annotations
 
 import argparse
+import os
+import sys
 import time
 
 import numpy as np
@@ -76,8 +78,16 @@ def _line(name: str, best: float, worst: float, model) -> str:
     )
 
 
+SINGLE_THREAD_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def main(argv: list[str] | None = None) -> None:
     """Print the wall time of one full training per case (best of ``--repeats``, after one warm-up)."""
+    # Measure what the server's training workers run: one BLAS thread (server/training.py sets it;
+    # numpy is already loaded here, so the setting needs a fresh interpreter).
+    if argv is None and any(v not in os.environ for v in SINGLE_THREAD_ENV):
+        env = {**os.environ, **{v: os.environ.get(v, "1") for v in SINGLE_THREAD_ENV}}
+        os.execve(sys.executable, [sys.executable, "-m", "recognition.classify.bench", *sys.argv[1:]], env)
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--dims", type=int, default=17631, help="width of the appearance case (17631 = hog + lbp)")
     ap.add_argument("--repeats", type=int, default=3)
