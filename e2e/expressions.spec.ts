@@ -60,7 +60,7 @@ async function watchLabels(page: Page, labels: string[], timeoutMs: number) {
         let samples = 0;
         const t0 = Date.now();
         const timer = setInterval(() => {
-          const label = document.querySelector('[data-testid="current-label"]')?.getAttribute('data-label');
+          const label = document.querySelector('[data-testid="expressions-panel"] [data-testid="current-label"]')?.getAttribute('data-label');
           const pose = document.querySelector('[data-testid="cutout-character"]')?.getAttribute('data-pose') ?? '';
           samples++;
           if (label) {
@@ -151,7 +151,7 @@ test('teach, train, perform, reload, export and import a custom expression set',
   await expect(page.getByTestId('set-select')).toHaveValue(/\d+/);
   await expect(page.getByTestId('expressions-panel')).toHaveAttribute('data-model-id', modelId!);
   await expect(page.getByTestId('model-message')).toContainText('Recognising');
-  await expect(page.getByTestId('current-label')).toHaveAttribute('data-label', /.+/);
+  await expect(page.getByTestId('expressions-panel').getByTestId('current-label')).toHaveAttribute('data-label', /.+/);
 
   // Export to one file and import it back as a new set with the same material and model.
   const downloading = page.waitForEvent('download');

@@ -25,6 +25,8 @@ import { labelColour } from './probabilityHistory';
 /** The server's default minimum (min_frames_per_expression); it has the final word. */
 const MIN_FRAMES = 10;
 const THUMBS_PER_TAKE = 6;
+/** How much longer than asked a take may run to reach MIN_FRAMES on a slow machine. */
+const MAX_TAKE_STRETCH = 3;
 
 /** Feature choices offered for a new set; the first is the default. */
 export const FEATURE_PRESETS = [
@@ -375,7 +377,13 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
           if (p) pics.push(p);
         }, ((k + 0.5) * takeMs) / THUMBS_PER_TAKE));
       }
-      timers.push(setTimeout(() => {
+      const startedAt = performance.now();
+      const finish = () => {
+        // A slow machine (few frames per second) records on until the take has enough frames, up to 3x as long.
+        if (builder.counts.kept < MIN_FRAMES && performance.now() - startedAt < MAX_TAKE_STRETCH * takeMs) {
+          timers.push(setTimeout(finish, 100));
+          return;
+        }
         unsubscribe();
         cancelCapture.current = null;
         setCapture(null);
@@ -383,7 +391,8 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
         const text = describeTake(counts, MIN_FRAMES);
         if (counts.kept < MIN_FRAMES) return fail(new Error(text));
         saveTake(expressionId, replaceId, builder.toRecordingData(), pics).then(() => info(text), fail);
-      }, takeMs));
+      };
+      timers.push(setTimeout(finish, takeMs));
     };
     const tick = (left: number) => {
       if (cancelled) return;
@@ -586,7 +595,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
                   </div>
                   {c && (
                     <div className={`expr-capture ${c.phase}`} data-testid="capture-status" data-phase={c.phase}>
-                      {c.phase === 'countdown' ? `Get ready: ${c.secondsLeft}…` : `● Recording — ${c.frames} frames`} <small>(Esc cancels)</small>
+                      {c.phase === 'countdown' ? `Get ready: ${c.secondsLeft}…` : `● Recording — ${c.frames} frames${c.frames < MIN_FRAMES ? ` (need ${MIN_FRAMES})` : ''}`} <small>(Esc cancels)</small>
                     </div>
                   )}
                   {e.id === selectedId && recs.length > 0 && (
