@@ -43,8 +43,9 @@ let cropper: CanonicalCropper | null = null;
 let canonicalBusy = false;
 let latestCanonical: CanonicalResult | null = null;
 let canonicalInferMs: number | undefined;
-/** Frames tracked since the last crop was sent: the network sees every second frame at most, the HMM carries the rest. */
+/** Frames tracked since the last crop was sent: the network sees every third frame at most (the issue allows every second or third), the HMM carries the rest. */
 let framesSinceCrop = 0;
+const CANONICAL_EVERY = 3;
 
 function wireCanonical(port: MessagePort | null, info: { size: number; boxScale: number } | null) {
   canonicalPort?.close();
@@ -67,7 +68,7 @@ function wireCanonical(port: MessagePort | null, info: { size: number; boxScale:
 /** Send this frame's face to the canonical worker if it is free; returns the crop time. */
 function offerCanonicalCrop(image: ImageBitmap | VideoFrame, result: FrameResult): number | undefined {
   framesSinceCrop++;
-  if (!cropper || !canonicalPort || canonicalBusy || framesSinceCrop < 2 || !result.landmarks || result.mode !== 'full') return undefined;
+  if (!cropper || !canonicalPort || canonicalBusy || framesSinceCrop < CANONICAL_EVERY || !result.landmarks || result.mode !== 'full') return undefined;
   framesSinceCrop = 0;
   const t0 = performance.now();
   const rgba = cropper.crop(image, result.landmarks, result.sourceWidthPx, result.sourceHeightPx);
