@@ -131,6 +131,8 @@ test('teach, train, perform, reload, export and import a custom expression set',
   await expect(page.getByTestId('training-status')).toHaveAttribute('data-status', 'succeeded', { timeout: 120_000 });
   await expect(page.getByTestId('coaching')).toBeVisible();
   await expect(page.getByTestId('model-message')).toContainText(`Recognising ${labels.length - 1} expressions`);
+  // The custom set drives the cutout now; the canonical network pauses to leave the core to tracking.
+  await expect(page.getByTestId('canonical-status')).toContainText('Paused while a custom expression set');
   const modelId = await page.getByTestId('expressions-panel').getAttribute('data-model-id');
   expect(Number(modelId)).toBeGreaterThan(0);
 

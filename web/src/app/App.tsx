@@ -291,7 +291,9 @@ export function App() {
             status={
               settings.canonicalModel === 'off'
                 ? 'Off (Settings → Tracking).'
-                : snapshot?.canonical && !snapshot.canonical.ok
+                : snapshot?.canonicalPaused
+                  ? 'Paused while a custom expression set drives the cutout.'
+                  : snapshot?.canonical && !snapshot.canonical.ok
                   ? snapshot.canonical.message
                   : null
             }

@@ -78,7 +78,7 @@ export function installDiagnostics(session: LiveSession): () => void {
       return r ? JSON.parse(JSON.stringify(r, (_k, v) => (ArrayBuffer.isView(v) ? Array.from(v as Float32Array) : v))) : null;
     },
     firstFaceMs: () => firstFaceMs,
-    setExpressionModel: (model) => session.tracker.setModel(typeof model === 'string' ? JSON.parse(model) : model),
+    setExpressionModel: (model) => session.setModel(typeof model === 'string' ? JSON.parse(model) : model),
     recognitionStats: () => ({ recognisedFrames, stages: recognition.summary() }),
   };
   return () => {

@@ -31,6 +31,8 @@ export interface SessionSnapshot {
   readonly frameError: string | null;
   /** Whether the canonical network loaded (null: not yet told, or off). */
   readonly canonical: { readonly ok: boolean; readonly message: string } | null;
+  /** The canonical network is paused because a custom set is active. */
+  readonly canonicalPaused: boolean;
 }
 
 export function rigSettingsFrom(s: Settings): RigSettings {
@@ -159,7 +161,12 @@ export class LiveSession {
   /** Run a trained expression model (its JSON document) on every frame, or none. */
   async setModel(doc: unknown | null): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
     this.swapTracker = { label: null };
-    return this.tracker.setModel(doc);
+    const r = await this.tracker.setModel(doc);
+    // While a custom set drives the cutout, the canonical network pauses: its core goes back to
+    // the landmarker (the custom recogniser's throughput bar), and the panel says so.
+    this.tracker.pauseCanonical(doc !== null && r.ok);
+    this.snapshot(true);
+    return r;
   }
 
   /** Hear every rendered frame (recording takes, the probability plot); returns the unsubscribe. */
@@ -271,6 +278,7 @@ export class LiveSession {
       stages: this.stats.summary(),
       firstFrameMs: this.firstFrameMs,
       canonical: this.tracker.canonicalStatus,
+      canonicalPaused: this.tracker.canonicalPaused,
       frameError: this.lastFrameError && now - this.lastFrameError.atMs < 2000 ? this.lastFrameError.message : null,
     });
   }

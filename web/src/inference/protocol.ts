@@ -34,6 +34,8 @@ export type ToWorker =
   | { readonly type: 'init'; readonly config: TrackerConfig }
   /** Wire (port: this worker's end of the channel to the canonical worker) or unwire the canonical network. */
   | { readonly type: 'setCanonical'; readonly port: MessagePort | null; readonly size: number; readonly boxScale: number }
+  /** Stop or resume sending crops to the canonical network (it stays loaded). */
+  | { readonly type: 'pauseCanonical'; readonly paused: boolean }
   | { readonly type: 'configure'; readonly faceSelection: FaceSelection; readonly rig: RigSettings; readonly features: FeatureMode }
   | {
       readonly type: 'frame';

@@ -45,6 +45,7 @@ let latestCanonical: CanonicalResult | null = null;
 let canonicalInferMs: number | undefined;
 /** Frames tracked since the last crop was sent: the network sees every third frame at most (the issue allows every second or third), the HMM carries the rest. */
 let framesSinceCrop = 0;
+let canonicalPaused = false;
 const CANONICAL_EVERY = 3;
 
 function wireCanonical(port: MessagePort | null, info: { size: number; boxScale: number } | null) {
@@ -68,7 +69,7 @@ function wireCanonical(port: MessagePort | null, info: { size: number; boxScale:
 /** Send this frame's face to the canonical worker if it is free; returns the crop time. */
 function offerCanonicalCrop(image: ImageBitmap | VideoFrame, result: FrameResult): number | undefined {
   framesSinceCrop++;
-  if (!cropper || !canonicalPort || canonicalBusy || framesSinceCrop < CANONICAL_EVERY || !result.landmarks || result.mode !== 'full') return undefined;
+  if (canonicalPaused || !cropper || !canonicalPort || canonicalBusy || framesSinceCrop < CANONICAL_EVERY || !result.landmarks || result.mode !== 'full') return undefined;
   framesSinceCrop = 0;
   const t0 = performance.now();
   const rgba = cropper.crop(image, result.landmarks, result.sourceWidthPx, result.sourceHeightPx);
@@ -104,6 +105,10 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
     }
     case 'configure':
       if (config) config = { ...config, faceSelection: msg.faceSelection, rig: msg.rig, features: msg.features };
+      return;
+    case 'pauseCanonical':
+      canonicalPaused = msg.paused;
+      if (canonicalPaused) latestCanonical = null;
       return;
     case 'setCanonical':
       wireCanonical(msg.port, msg.port ? { size: msg.size, boxScale: msg.boxScale } : null);

@@ -48,6 +48,7 @@ export class TrackerClient {
   onFrameError: (message: string) => void = () => {};
   /** Whether the canonical-expression network loaded (null until the worker says). */
   canonicalStatus: { ok: boolean; message: string } | null = null;
+  canonicalPaused = false;
   onCanonicalStatus: (s: { ok: boolean; message: string }) => void = () => {};
 
   constructor() {
@@ -148,6 +149,13 @@ export class TrackerClient {
     worker.postMessage({ type: 'init', info, wasmBaseUrl: ortWasmBaseUrl, port: channel.port2 } satisfies ToCanonicalWorker, [channel.port2]);
     this.canonicalWorker = worker;
     this.post({ type: 'setCanonical', port: channel.port1, size: info.size, boxScale: info.boxScale }, [channel.port1]);
+  }
+
+  /** Stop (true) or resume sending faces to the canonical network, keeping it loaded. */
+  pauseCanonical(paused: boolean) {
+    if (paused === this.canonicalPaused) return;
+    this.canonicalPaused = paused;
+    this.post({ type: 'pauseCanonical', paused });
   }
 
   newSource() {
