@@ -38,6 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import runtime
+from .runtime import run_torch
 from .onnx_passes import fold_constants, fold_pads
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -233,17 +235,7 @@ def load_vectors(path: Path = VECTORS_PATH) -> dict:
 
 
 def run_onnx(path: Path, x: np.ndarray) -> np.ndarray:
-    import onnxruntime as ort
-
-    sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
-    return sess.run([OUTPUT_NAME], {INPUT_NAME: x.astype(np.float32)})[0]
-
-
-def run_torch(model, x: np.ndarray) -> np.ndarray:
-    import torch
-
-    with torch.no_grad():
-        return model(torch.from_numpy(x.astype(np.float32))).numpy()
+    return runtime.run_onnx(path, x, INPUT_NAME, OUTPUT_NAME)
 
 
 def verify(model, onnx_path: Path, vectors: dict | None) -> dict:
