@@ -204,3 +204,32 @@ test('bad input gets a clear message and changes nothing', async ({ page }, test
   await page.getByTestId('record-neutral').click();
   await expect(page.getByTestId('expressions-message')).toContainText('Start the camera');
 });
+
+test('"Teach Mimic your face": seven prompted takes, trained, then blended with the canonical network', async ({ page }, testInfo) => {
+  test.setTimeout(180_000);
+  const { consoleErrors } = watchPage(page);
+  await page.goto('/');
+  await page.getByTestId('start-camera').click();
+  await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
+  await expect(page.getByTestId('expressions-panel')).toHaveAttribute('data-loaded', 'true');
+  const steps: string[] = [];
+  const started = Date.now();
+  await page.getByTestId('calibrate').click();
+  const overlay = page.getByTestId('calibration');
+  await expect(overlay).toBeVisible();
+  // Every prompt shows, in order, with a progress bar; then training.
+  for (const label of ['joy', 'surprise', 'anger', 'sadness', 'disgust', 'fear', 'neutral']) {
+    await expect(overlay).toHaveAttribute('data-step', label, { timeout: 20_000 });
+    steps.push(label);
+  }
+  await expect(page.getByTestId('expressions-message')).toContainText('Mimic learnt your face in', { timeout: 90_000 });
+  testInfo.attach('calibration.txt', { body: `${((Date.now() - started) / 1000).toFixed(1)} s from the click to the trained set (test clock)`, contentType: 'text/plain' });
+  await expect(overlay).toHaveCount(0);
+  await expect(page.getByTestId('expressions-panel')).toHaveAttribute('data-model-id', /\d+/);
+  for (const label of steps) expect(Number(await page.getByTestId(`expression-${label}`).getAttribute('data-frames'))).toBeGreaterThanOrEqual(10);
+  // Blended, not paused: the canonical network keeps running beside the personal set.
+  await expect(page.getByTestId('model-message')).toContainText('Recognising 6 expressions');
+  await expect(page.getByTestId('canonical-status')).toHaveCount(0);
+  await expect(page.getByTestId('canonical-panel')).toHaveAttribute('data-label', /.+/);
+  expect(consoleErrors).toEqual([]);
+});

@@ -4,6 +4,7 @@
  * (4 Hz) through `onSnapshot`, so per-frame work never goes through React.
  */
 import { SWAP_SLOTS, type Character, type CutoutCharacter } from '../characters/types';
+import { blendWithCanonical } from '../expressions/calibration';
 import { canonicalSwaps, swapsForLabel, type ExpressionBindings, type SwapTracker } from '../characters/expressionBindings';
 import { DEFAULT_RIG_SETTINGS, type RigSettings } from '../characters/rig';
 import type { FrameSource } from '../capture/frameSource';
@@ -81,6 +82,7 @@ export class LiveSession {
   private frameListeners = new Set<(r: FrameResult) => void>();
   private lastFrameError: { message: string; atMs: number } | null = null;
   private canonicalRestLabel: string | null = null;
+  private blendCanonical = false;
   /** Called with each processed result after rendering (blendshape panel, tests). */
   onFrame: (r: FrameResult) => void = () => {};
   onSnapshot: (s: SessionSnapshot) => void = () => {};
@@ -159,12 +161,14 @@ export class LiveSession {
   }
 
   /** Run a trained expression model (its JSON document) on every frame, or none. */
-  async setModel(doc: unknown | null): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
+  async setModel(doc: unknown | null, options: { blendCanonical?: boolean } = {}): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
     this.swapTracker = { label: null };
     const r = await this.tracker.setModel(doc);
     // While a custom set drives the cutout, the canonical network pauses: its core goes back to
-    // the landmarker (the custom recogniser's throughput bar), and the panel says so.
-    this.tracker.pauseCanonical(doc !== null && r.ok);
+    // the landmarker (the custom recogniser's throughput bar), and the panel says so — except for
+    // a calibration set ("Teach Mimic your face"), whose decisions blend with the network's.
+    this.blendCanonical = doc !== null && r.ok && options.blendCanonical === true;
+    this.tracker.pauseCanonical(doc !== null && r.ok && !this.blendCanonical);
     this.snapshot(true);
     return r;
   }
@@ -223,7 +227,10 @@ export class LiveSession {
     if (r && r !== this.rendered) {
       this.rendered = r;
       // A trained custom set decides the artwork; without one, the canonical network's seven poses do.
-      if (r.recognition) this.applyExpression(r.recognition.label);
+      if (r.recognition && this.blendCanonical && r.canonical) {
+        const rc = r.recognition;
+        this.applyExpression(blendWithCanonical(rc.labels, rc.posterior, r.canonical.labels, r.canonical.posterior).label);
+      } else if (r.recognition) this.applyExpression(r.recognition.label);
       else if (r.canonical) this.applyExpression(r.canonical.label === this.canonicalRestLabel ? 'neutral' : r.canonical.label, true);
       // Canonical off (or no face): the automatic rig has the artwork back.
       else this.applyExpression('neutral', true);

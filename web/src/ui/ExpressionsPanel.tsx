@@ -17,7 +17,9 @@ import { confusionOf } from '../expressions/coaching';
 import { describeTake, featureModeFor, RecordingBuilder } from '../expressions/recording';
 import { loadPrefs, savePrefs, type ExpressionPrefs } from '../expressions/storage';
 import { applyTuning, DEFAULT_TUNING, STICKINESS_RANGE, thresholdFor, type ModelTuning } from '../expressions/tuning';
+import { canonicalName } from '../canonical/labels';
 import { BindingsEditor } from './BindingsEditor';
+import { CalibrationWizard } from './CalibrationWizard';
 import { CoachingView } from './CoachingView';
 import { ProbabilityPlot, type ProbabilityPlotHandle } from './ProbabilityPlot';
 import { labelColour } from './probabilityHistory';
@@ -197,13 +199,15 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
 
   // Run the model, with the performer's tuning, in the live worker.
   const tunedDoc = useMemo(() => (model ? applyTuning(model.doc, tuning) : null), [model, tuning]);
+  // A set of canonical expressions only (what "Teach Mimic your face" makes) runs blended with the network.
+  const blendCanonical = !!model && model.doc.labels.every((l) => canonicalName(l) !== null);
   useEffect(() => {
     plot.current?.clear();
-    session.setModel(tunedDoc).then(
+    session.setModel(tunedDoc, { blendCanonical }).then(
       (r) => setModelMessage(r.ok ? (tunedDoc ? r.message : null) : r.message),
       (err) => setModelMessage(String(err)),
     );
-  }, [session, tunedDoc]);
+  }, [session, tunedDoc, blendCanonical]);
 
   useEffect(() => session.setExpressionBindings(bindings), [session, bindings]);
 
@@ -519,6 +523,17 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
           e.target.value = '';
         }} />
       </div>
+      <CalibrationWizard
+        session={session}
+        onError={fail}
+        onDone={(setId, seconds) => {
+          void (async () => {
+            setSets(await api.listSets());
+            await openSet(setId);
+            info(`Mimic learnt your face in ${seconds.toFixed(1)} s: your seven expressions now run blended with the canonical network.`);
+          })().catch(fail);
+        }}
+      />
       {(showNewSet || sets.length === 0) && <form className="expr-new-set" onSubmit={(e) => {
         e.preventDefault();
         void createSet();
