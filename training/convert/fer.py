@@ -258,18 +258,7 @@ def verify(model, onnx_path: Path, vectors: dict | None) -> dict:
     x = np.random.default_rng(0).integers(0, 256, (4, SIZE, SIZE, 1)).astype(np.float32)
     if vectors:
         x = np.concatenate([np.stack([decode_input(c["grey_b64"]) for c in vectors["cases"]]).astype(np.float32), x])
-    p_ort, p_torch = run_onnx(onnx_path, x), run_torch(model, x)
-    res = {"onnxruntime_vs_torch_max_abs": float(np.abs(p_ort - p_torch).max()), "inputs_checked": int(len(x))}
-    if vectors:
-        n = len(vectors["cases"])
-        expected = np.array([c["expected"] for c in vectors["cases"]])
-        res["onnxruntime_vs_keras_max_abs"] = float(np.abs(p_ort[:n] - expected).max())
-        res["torch_vs_keras_max_abs"] = float(np.abs(p_torch[:n] - expected).max())
-        res["tolerance_abs"] = vectors["tolerance"]["abs"]
-        res["labels_agree"] = bool((p_ort[:n].argmax(1) == expected.argmax(1)).all())
-        res["cases"] = {c["name"]: {"label": LABELS[int(p_ort[i].argmax())], "p": round(float(p_ort[i].max()), 4)}
-                        for i, c in enumerate(vectors["cases"])}
-    return res
+    return runtime.compare(run_onnx(onnx_path, x), run_torch(model, x), vectors, LABELS, "keras")
 
 
 def write_sidecar(onnx_path: Path, check: dict, vectors_path: Path) -> dict:
