@@ -10,6 +10,7 @@
 // HMM) and their sum (median / p95), and full+recognition throughput against landmarker-only from the
 // same run, checked against the issue's bar: ≤ 2 ms median, ≥ 0.9 × landmarker-only.
 // `--models geometry,all` (default) | `geometry` | `all` | `none`.
+// `--face-model`: the semantic face instead (landmark model + decoder ms, throughput with it shown).
 import fs from 'node:fs';
 import path from 'node:path';
 import { fakeCameraFlags, launchChromium, ensureChromium } from './lib/chromium.mjs';
@@ -36,6 +37,12 @@ if (modelKinds.some((k) => !BENCH_MODELS[k])) {
 /** The issue's bar for recognition in the browser. */
 const BAR = { recognitionMedianMs: 2, throughputRatio: 0.9 };
 
+// `--face-model`: the semantic face's own benchmark (scripts/lib/benchFace.mjs) instead of this one.
+if (args.includes('--face-model')) {
+  const { benchFaceModel } = await import('./lib/benchFace.mjs');
+  await benchFaceModel({ phaseSeconds, jsonOut });
+  process.exit(0);
+}
 setupApp({ profile: 'test' });
 ensureChromium();
 run('node', ['scripts/fixture.mjs']);
@@ -61,9 +68,11 @@ async function setModel(page, kind) {
   return reply;
 }
 
-async function phase(page, mode, model = null) {
+async function phase(page, mode, model = null, canonical = 'on') {
   const reply = await setModel(page, model);
   if (!reply.ok) throw new Error(`the ${model ?? 'null'} model was refused: ${reply.message}`);
+  // 'off': the same full pipeline without the canonical network, to isolate its cost.
+  await page.evaluate((c) => window.mimic.setCanonicalModel?.(c === 'off' ? 'off' : 'face-expression'), canonical);
   await page.evaluate((m) => window.mimic.setPipelineMode(m), mode);
   await sleep(1500); // let the mode switch settle
   await page.evaluate(() => window.mimic.resetStats());
@@ -98,20 +107,22 @@ try {
   }
   await setModel(page, null);
   const runModels = benchModels.filter((m) => !refused[m.kind]);
-  // Two rounds; each round: landmarker only, full, then full with each model active.
-  const plan = [['landmarksOnly', null], ['full', null], ...runModels.map((m) => ['full', m.kind])];
+  // Two rounds; each round: landmarker only, full, full without the canonical network, then full
+  // with each model active.
+  const plan = [['landmarksOnly', null], ['full', null], ['full', null, 'off'], ...runModels.map((m) => ['full', m.kind])];
   for (let round = 0; round < 2; round++) {
-    for (const [mode, model] of plan) phases.push({ mode, model, ...(await phase(page, mode, model)) });
+    for (const [mode, model, canonical = 'on'] of plan) phases.push({ mode, model, canonical, ...(await phase(page, mode, model, canonical)) });
   }
   await setModel(page, null);
-  const plain = (x) => x.model === null;
+  await page.evaluate(() => window.mimic.setCanonicalModel?.('face-expression'));
+  const plain = (x) => x.model === null && x.canonical === 'on';
   const mean = (v) => v.reduce((a, b) => a + b, 0) / v.length;
-  const fpsOf = (mode, model = null) => mean(phases.filter((x) => x.mode === mode && x.model === model).map((x) => x.fps));
+  const fpsOf = (mode, model = null, canonical = 'on') => mean(phases.filter((x) => x.mode === mode && x.model === model && x.canonical === canonical).map((x) => x.fps));
   const landmarkerFps = fpsOf('landmarksOnly');
   const fullFps = fpsOf('full');
   // Throughput is capped by the camera's frame rate; capacity says how fast the worker could go.
-  const capacityOf = (mode, model = null) => {
-    const p = phases.filter((x) => x.mode === mode && x.model === model).map((x) => x.stages.find((st) => st.stage === 'worker')?.medianMs).filter(Number.isFinite);
+  const capacityOf = (mode, model = null, canonical = 'on') => {
+    const p = phases.filter((x) => x.mode === mode && x.model === model && x.canonical === canonical).map((x) => x.stages.find((st) => st.stage === 'worker')?.medianMs).filter(Number.isFinite);
     return p.length ? 1000 / (p.reduce((a, b) => a + b, 0) / p.length) : NaN;
   };
   // Stage stats: pool the two full phases (median of medians is close enough for a report; p95 max).
@@ -184,6 +195,10 @@ try {
     landmarkerOnlyFps: landmarkerFps,
     fullPipelineFps: fullFps,
     throughputRatio: fullFps / landmarkerFps,
+    // The same full pipeline with the canonical network off: what the network itself costs.
+    fullWithoutCanonicalFps: fpsOf('full', null, 'off'),
+    throughputRatioWithoutCanonical: fpsOf('full', null, 'off') / landmarkerFps,
+    fullWithoutCanonicalCapacityFps: capacityOf('full', null, 'off'),
     landmarkerOnlyCapacityFps: capacityOf('landmarksOnly'),
     fullPipelineCapacityFps: capacityOf('full'),
     droppedFrames: phases.map((p) => p.droppedFrames),
@@ -194,7 +209,7 @@ try {
       bar: { ...BAR, what: 'per-frame features + ensemble + HMM in the worker (featuresMs + classifyMs), median; full+recognition fps / landmarker-only fps' },
       models: recognitionModels,
     },
-    phases: phases.map((p) => ({ mode: p.mode, model: p.model, fps: p.fps, framesProcessed: p.framesProcessed, droppedFrames: p.droppedFrames })),
+    phases: phases.map((p) => ({ mode: p.mode, model: p.model, canonical: p.canonical, fps: p.fps, framesProcessed: p.framesProcessed, droppedFrames: p.droppedFrames })),
   };
   const pad = (s, n) => String(s).padEnd(n);
   const num = (v) => (Number.isFinite(v) ? v.toFixed(2) : 'n/a').padStart(9);
@@ -204,6 +219,7 @@ try {
   console.log(`\nlandmarker-only throughput   ${landmarkerFps.toFixed(2)} fps`);
   console.log(`full-pipeline throughput     ${fullFps.toFixed(2)} fps`);
   console.log(`ratio full / landmarker-only ${(fullFps / landmarkerFps).toFixed(3)}`);
+  console.log(`full, canonical network off  ${report.fullWithoutCanonicalFps.toFixed(2)} fps, ratio ${report.throughputRatioWithoutCanonical.toFixed(3)}; capacity ${report.fullWithoutCanonicalCapacityFps.toFixed(1)} fps`);
   console.log(`worker capacity (1000 / median worker ms): landmarker-only ${report.landmarkerOnlyCapacityFps.toFixed(1)} fps, full ${report.fullPipelineCapacityFps.toFixed(1)} fps (camera delivers 30)`);
   console.log(`page ready (first face): first load ${coldReadyMs?.toFixed(0)} ms, reload ${warmReadyMs?.toFixed(0)} ms after navigation`);
   if (recognitionModels.length) {

@@ -103,3 +103,21 @@ def test_export_checker_onnxruntime_and_vectors(tiny_run, tmp_path):
     assert json.loads(meta["mimic.cnn"])["labels"][3] == "joy"
     res = export_mod.export(out / "best.pt", tmp_path / "b.onnx", log=lambda s: None)
     assert res["max_abs_diff"] < 1e-4
+
+
+def test_export_install_puts_the_network_where_the_app_lists_it(tiny_run, tmp_path):
+    pytest.importorskip("onnx")
+    pytest.importorskip("onnxruntime")
+    from server.canonical_models import list_models, model_file
+    from training.cnn import export as export_mod
+
+    out, _ = tiny_run
+    data = tmp_path / "data"
+    args = [str(out / "best.pt"), "--out", str(tmp_path / "my run.onnx"), "--install", str(data), "--name", "My tiny CNN"]
+    assert export_mod.main(args) == 0
+    models, problems = list_models(data)
+    assert problems == []
+    (m,) = models
+    assert m.id == "my-run" and m.name == "My tiny CNN" and m.labels[3] == "joy"
+    assert m.input.shape == ["batch", 1, 100, 100] and m.input.layout == "NCHW" and m.input.crop == "aligned"
+    assert model_file(data, "my-run").read_bytes() == (tmp_path / "my run.onnx").read_bytes()

@@ -115,6 +115,7 @@ def test_fresh_conversion_matches_tfjs_vectors(fresh):
     tol = VECTORS["tolerance"]["abs"]
     assert check["onnxruntime_vs_tfjs_max_abs"] <= tol and check["torch_vs_tfjs_max_abs"] <= tol
     assert check["onnxruntime_vs_torch_max_abs"] <= 1e-5
+    assert check["features_onnxruntime_vs_torch_max_abs"] <= 1e-4
     assert check["labels_agree"]
     assert side["sha256"] == hashlib.sha256(out.read_bytes()).hexdigest()
 
@@ -126,6 +127,7 @@ def test_committed_onnx_matches_fresh_conversion(fresh):
     x = np.concatenate([vector_inputs(),
                         np.random.default_rng(1).integers(0, 256, (3, 112, 112, 3)).astype(np.float32)])
     np.testing.assert_allclose(fa.run_onnx(MODEL, x), fa.run_onnx(out, x), atol=1e-6)
+    np.testing.assert_allclose(fa.run_onnx(MODEL, x, fa.FEATURES_NAME), fa.run_onnx(out, x, fa.FEATURES_NAME), atol=1e-5)
 
 
 @needs_faceapi
@@ -136,5 +138,51 @@ def test_symmetric_padding_would_not_match():
     for m in model.modules():
         if type(m).__name__ == "Conv" and m.stride == 2:
             m.pad = (1, 1, 1, 1)
-    p = fa.run_torch(model, vector_inputs())
+    p, _ = fa.run_torch(model, vector_inputs())
     assert np.abs(p - expected()).max() > 0.1
+
+
+# --- the `cnn` feature block: the second output `features` ----------------------------------------
+
+FEATURE_VECTORS = json.loads((ROOT / "tests" / "vectors" / "canonical_faceapi_features.v1.json").read_text())
+
+
+def test_feature_vectors_describe_the_committed_model():
+    side = json.loads(SIDECAR.read_text())
+    assert FEATURE_VECTORS["model"]["sha256"] == side["sha256"], "regenerate: python -m training.convert.faceapi_features"
+    assert [c["name"] for c in FEATURE_VECTORS["cases"]] == [c["name"] for c in VECTORS["cases"]]
+    assert [o["name"] for o in side["outputs"]] == ["probabilities", "features"]
+    assert all(len(c["expected"]) == 256 for c in FEATURE_VECTORS["cases"])
+
+
+@_needs("onnxruntime")
+def test_committed_onnx_features_match_their_vectors():
+    from training.convert.faceapi_features import cnn_features
+
+    got = cnn_features(vector_inputs().astype(np.uint8))
+    want = np.array([c["expected"] for c in FEATURE_VECTORS["cases"]])
+    tol = FEATURE_VECTORS["tolerance"]
+    np.testing.assert_allclose(got, want, atol=tol["abs"], rtol=tol["rel"])
+    # The smiling astronaut and flat grey are far apart in the embedding; the mirrored crop stays close.
+    names = [c["name"] for c in FEATURE_VECTORS["cases"]]
+    a, m, g = (got[names.index(n)] for n in ("astronaut_tight", "astronaut_tight_mirrored", "grey"))
+    assert np.linalg.norm(a - m) < 0.5 * np.linalg.norm(a - g)
+
+
+@needs_faceapi
+@_needs("onnxruntime")
+def test_features_are_what_the_fc_layer_reads():
+    """softmax(features @ W + b) with face-api's own FC weights gives the model's probabilities."""
+    w = fa.load_weights()
+    x = vector_inputs()
+    f = fa.run_onnx(MODEL, x, fa.FEATURES_NAME).astype(np.float64)
+    z = f @ w["fc/weights"] + w["fc/bias"]
+    p = np.exp(z - z.max(1, keepdims=True))
+    p /= p.sum(1, keepdims=True)
+    np.testing.assert_allclose(p, fa.run_onnx(MODEL, x), atol=1e-5)
+
+
+def test_cnn_block_size_is_the_schema_size():
+    from recognition.features.schema import block_size
+
+    assert block_size("cnn") == fa.FEATURES_SIZE == 256

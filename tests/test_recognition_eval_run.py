@@ -12,8 +12,9 @@ from training.fixtures.eval_manifest import manifest_rows
 LABELS = {"neutral": 0.0, "smile": 3.0, "jaw_open": -3.0}
 
 
-def _analysis(path, segments, fps=30, seed=0):
-    """A fake analysis: eq5 features clustered by label over [(label, start_s, end_s)]."""
+def _analysis(path, segments, fps=30, seed=0, cnn=False):
+    """A fake analysis: eq5 features clustered by label over [(label, start_s, end_s)]; with
+    ``cnn``, a 256-value cnn block of pure noise (carries nothing about the label)."""
     rng = np.random.default_rng(seed)
     end = max(e for _, _, e in segments)
     lines = []
@@ -22,7 +23,10 @@ def _analysis(path, segments, fps=30, seed=0):
         label = next((lab for lab, s, e in segments if s <= t < e), "neutral")
         x = np.full(10, LABELS[label]) + rng.normal(0, 0.3, 10)
         x[1] = LABELS[label] * -0.5 + rng.normal(0, 0.3)
-        lines.append(json.dumps({"frame": i, "timestampMs": t * 1000, "features": {"eq5": x.round(6).tolist()}}))
+        features = {"eq5": x.round(6).tolist()}
+        if cnn:
+            features["cnn"] = rng.normal(0, 1, 256).round(4).tolist()
+        lines.append(json.dumps({"frame": i, "timestampMs": t * 1000, "features": features}))
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -91,3 +95,35 @@ def test_plan_lists_each_media_file_once(workspace, capsys):
     assert main(["plan", str(manifest)]) == 0
     plan = json.loads(capsys.readouterr().out)
     assert [p["analysis"] for p in plan] == [analysis_name(clip)]
+
+
+def test_feature_sets_are_compared_on_the_same_analyses(tmp_path, capsys):
+    clip = tmp_path / "clip.mp4"
+    clip.write_bytes(b"stand-in")
+    segments = [("smile", 2, 3.5), ("jaw_open", 5, 6.5), ("smile", 8, 9.5), ("jaw_open", 11, 12.5), ("smile", 14, 15.5)]
+    analyses = tmp_path / "analyses"
+    analyses.mkdir()
+    _analysis(analyses / analysis_name(clip), segments + [("neutral", 16, 18)], cnn=True)
+    manifest = tmp_path / "m.csv"
+    gt = [{"label": lab, "start_s": str(s), "end_s": str(e)} for lab, s, e in segments]
+    _write_manifest(manifest, manifest_rows(gt, clip="clip.mp4", subject="s1"))
+    out = tmp_path / "cmp.json"
+    assert main(["score", str(manifest), "--analyses", str(analyses), "--blocks", "eq5,cnn,eq5+cnn", "--json", str(out)]) == 0
+    table = capsys.readouterr().out
+    rows = {line.split()[0]: line.split() for line in table.splitlines() if line.split() and line.split()[0] in ("eq5", "cnn", "eq5+cnn")}
+    assert set(rows) == {"eq5", "cnn", "eq5+cnn"}
+    assert rows["eq5"][1] == "10" and rows["cnn"][1] == "256" and rows["eq5+cnn"][1] == "266"
+    doc = json.loads(out.read_text())
+    f1 = {fs["name"]: fs["report"]["overall"]["macro"]["f1"] for fs in doc["featureSets"]}
+    # Noise alone recognises nothing like the geometry does; the geometry carries the combination.
+    assert f1["eq5"] == pytest.approx(1.0) and f1["eq5+cnn"] >= 0.8 and (f1["cnn"] or 0.0) < f1["eq5"]
+
+
+def test_cnn_block_missing_from_the_analysis_says_how_to_analyse(workspace, capsys):
+    tmp, clip, analyses, gt = workspace
+    manifest = tmp / "m.csv"
+    _write_manifest(manifest, manifest_rows(gt, clip="clip.mp4", subject="s1"))
+    assert main(["score", str(manifest), "--analyses", str(analyses), "--blocks", "eq5+cnn"]) == 3
+    assert "lacks feature blocks ['cnn']: analyse with --features all --cnn" in capsys.readouterr().err
+    assert main(["score", str(manifest), "--analyses", str(analyses), "--blocks", "eq5,,nose"]) == 3
+    assert "feature sets handcrafted, cnn, handcrafted+cnn" in capsys.readouterr().err

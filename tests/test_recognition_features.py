@@ -187,12 +187,14 @@ def test_regions_follow_the_documented_order():
 # --- schema --------------------------------------------------------------------------------------
 
 def test_schema_block_sizes():
-    assert BLOCK_NAMES == ("eq5", "mesh", "blendshapes", "hog", "lbp")
-    assert [b.size for b in FEATURE_BLOCKS] == [10, 41, 52, 4356, 13275]
+    # cnn is appended: the blocks before it keep their offsets in every existing v1 vector.
+    assert BLOCK_NAMES == ("eq5", "mesh", "blendshapes", "hog", "lbp", "cnn")
+    assert [b.size for b in FEATURE_BLOCKS] == [10, 41, 52, 4356, 13275, 256]
+    own = [b.name for b in FEATURE_BLOCKS if b.kind != "cnn"]  # cnn comes from the canonical network
     f = normalize_face(FACE, W, H)
     blocks = extract_features(f, SHAPES, vf.crop_from_b64(REC["crop_grey_b64"]))
-    assert {k: v.size for k, v in blocks.items()} == {n: block_size(n) for n in BLOCK_NAMES}
-    assert concat_blocks(blocks).size == sum(b.size for b in FEATURE_BLOCKS)
+    assert {k: v.size for k, v in blocks.items()} == {n: block_size(n) for n in own}
+    assert concat_blocks(blocks, own).size == sum(block_size(n) for n in own)
     assert all(np.all(np.isfinite(v)) for v in blocks.values())
     assert set(extract_features(f)) == {"eq5", "mesh"}
 
@@ -253,7 +255,7 @@ def test_python_matches_the_shared_vectors():
                 continue
             np.testing.assert_allclose(np.array(got[key], dtype=float), np.array(want, dtype=float),
                                        atol=tol["abs"], rtol=tol["rel"], err_msg=f"{case['name']}.{key}; {hint}")
-    assert doc["schema"]["version"] == 1 and [b["size"] for b in doc["schema"]["blocks"]] == [10, 41, 52, 4356, 13275]
+    assert doc["schema"]["version"] == 1 and [b["size"] for b in doc["schema"]["blocks"]] == [10, 41, 52, 4356, 13275, 256]
 
 
 def test_vectors_file_is_regenerated_bit_identically():

@@ -588,3 +588,20 @@ def test_openapi_is_clean_enough_to_generate_a_client(client):
     assert sse["itemSchema"]["properties"]["data"]["contentSchema"]["$ref"].endswith("/TrainingJobPublic")
     blocks = schema["components"]["schemas"]["ExpressionSetCreate"]["properties"]["featureBlocks"]
     assert "hog" in json.dumps(blocks)  # the schema's block names are an enum the client can use
+
+
+def test_a_set_on_handcrafted_plus_cnn_features_records_and_trains(client, settings):
+    """The cnn block (face-api's 256-value embedding) is a block like any other: validated, stored, trained on."""
+    blocks = ["eq5", "mesh", "blendshapes", "cnn"]
+    s = fill_set(client, create_set(client, "cnn", blocks=["cnn", "eq5", "mesh", "blendshapes"]))
+    assert s["featureBlocks"] == blocks and s["featureCount"] == dim(blocks) == 103 + 256
+    # A recording without the cnn block (or with the wrong length) is refused, naming the block.
+    wink = s["expressions"][1]["id"]
+    short = frames(3, np.zeros(dim(blocks)), np.random.default_rng(1), blocks=blocks)
+    short["frames"][0]["features"]["cnn"] = short["frames"][0]["features"]["cnn"][:255]
+    r = client.post(f"/api/expressions/{wink}/recordings", json=short)
+    assert r.status_code == 422 and "cnn" in r.json()["detail"]
+    job = wait_job(client, train(client, s["id"])["id"])
+    assert job["status"] == "succeeded", job
+    doc = client.get(f"/api/models/{job['modelId']}/document").json()
+    assert doc["featureSchema"] == "v1:eq5+mesh+blendshapes+cnn" and doc["featureCount"] == dim(blocks)

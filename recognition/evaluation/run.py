@@ -6,6 +6,11 @@ Chromium, ``npm run analyze --features``) on every media file the plan names, th
 
     python -m recognition.evaluation.run plan MANIFEST.csv
     python -m recognition.evaluation.run score MANIFEST.csv --analyses DIR [--blocks eq5+mesh] [--json OUT]
+    python -m recognition.evaluation.run score MANIFEST.csv --analyses DIR --compare   # one row per feature set
+
+``--blocks`` takes one feature set or a comma list of them (blocks joined by +, or the names
+handcrafted, cnn, handcrafted+cnn); several sets are scored on the same analyses and printed as one
+table with a row per set (``--compare`` is the three named sets).
 
 Decoding uses the Python reference recogniser, which the browser's port matches value by value
 (tests/vectors/classify.v1.json). An image is one frame, decided without temporal smoothing.
@@ -32,6 +37,13 @@ from .manifest import ManifestError, ManifestRow, Subject, parse_manifest
 from .report import FrameLabels, build_report, evaluate_subject, format_report, report_to_json
 
 DEFAULT_BLOCKS = ("eq5", "mesh", "blendshapes")
+#: The feature sets a custom set can be created with (web/src/ui/ExpressionsPanel.tsx FEATURE_PRESETS).
+FEATURE_SETS: dict[str, tuple[str, ...]] = {
+    "handcrafted": DEFAULT_BLOCKS,
+    "cnn": ("cnn",),
+    "handcrafted+cnn": DEFAULT_BLOCKS + ("cnn",),
+}
+COMPARE = ("handcrafted", "cnn", "handcrafted+cnn")
 
 
 class EvalError(RuntimeError):
@@ -67,7 +79,8 @@ def load_analysis(path: Path, blocks: tuple[str, ...]) -> tuple[np.ndarray, list
             continue
         missing = [b for b in blocks if b not in f]
         if missing:
-            raise EvalError(f"{path} lacks feature blocks {missing}: analyse with --features all")
+            how = "--features all --cnn" if "cnn" in missing else "--features all"
+            raise EvalError(f"{path} lacks feature blocks {missing}: analyse with {how}")
         feats.append(np.concatenate([np.asarray(f[b], dtype=np.float64) for b in blocks]))
     t = np.asarray(times)
     step = float(np.median(np.diff(t))) if len(t) > 1 else 1 / 30
@@ -143,6 +156,41 @@ def score(manifest_path: Path, analyses: Path, blocks: tuple[str, ...], config: 
     return build_report(results, manifest)
 
 
+def parse_feature_sets(text: str) -> list[tuple[str, tuple[str, ...]]]:
+    """'handcrafted,eq5+cnn' -> [(name, blocks), ...]; blocks in schema order. EvalError names what is wrong."""
+    out = []
+    for item in (t.strip() for t in text.split(",")):
+        if not item:
+            continue
+        blocks = FEATURE_SETS.get(item) or tuple(b for b in item.split("+") if b)
+        unknown = [b for b in blocks if b not in BLOCK_NAMES]
+        if unknown or not blocks:
+            raise EvalError(f"--blocks: unknown {unknown or item!r}; use blocks from {'+'.join(BLOCK_NAMES)} "
+                            f"or the feature sets {', '.join(FEATURE_SETS)}, comma-separated")
+        out.append((item, tuple(b for b in BLOCK_NAMES if b in blocks)))
+    if not out:
+        raise EvalError("--blocks is empty")
+    return out
+
+
+def format_comparison(rows: list[tuple[str, tuple[str, ...], object]]) -> str:
+    """One line per feature set: macro P/R/F1/C-Ratio over intervals, pooled F1, image accuracy."""
+    def f(x):
+        return "-" if x is None else f"{x:.2f}"
+
+    width = max(len("feature set"), *(len(n) for n, _, _ in rows))
+    lines = [f"{'feature set':<{width}}  {'dims':>5}  {'P':>5} {'R':>5} {'F1':>5} {'C-Ratio':>7}  {'pooled F1':>9}  {'img acc':>7}"]
+    from recognition.features.schema import block_size
+
+    for name, blocks, report in rows:
+        o = report.overall
+        m = o.macro
+        pf1 = o.pooled.scores().f1 if o.n_videos else None
+        lines.append(f"{name:<{width}}  {sum(block_size(b) for b in blocks):>5}  {f(m.precision):>5} {f(m.recall):>5} "
+                     f"{f(m.f1):>5} {f(m.c_ratio):>7}  {f(pf1):>9}  {f(o.accuracy):>7}")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="python -m recognition.evaluation.run", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -151,7 +199,10 @@ def main(argv: list[str]) -> int:
     p_score = sub.add_parser("score", help="train, decode and report")
     p_score.add_argument("manifest", type=Path)
     p_score.add_argument("--analyses", type=Path, required=True)
-    p_score.add_argument("--blocks", default="+".join(DEFAULT_BLOCKS), help="feature blocks joined by + (eq5, mesh, blendshapes, hog, lbp)")
+    p_score.add_argument("--blocks", default="+".join(DEFAULT_BLOCKS),
+                         help="feature set(s), comma-separated: blocks joined by + (eq5, mesh, blendshapes, hog, lbp, cnn) "
+                              "or handcrafted, cnn, handcrafted+cnn")
+    p_score.add_argument("--compare", action="store_true", help="score handcrafted, cnn and handcrafted+cnn: one row each")
     p_score.add_argument("--json", type=Path, default=None)
     args = ap.parse_args(argv)
     try:
@@ -161,15 +212,20 @@ def main(argv: list[str]) -> int:
             json.dump([{"path": str(p), "analysis": analysis_name(p)} for p in files], sys.stdout)
             sys.stdout.write("\n")
             return 0
-        blocks = tuple(b for b in args.blocks.split("+") if b)
-        unknown = [b for b in blocks if b not in BLOCK_NAMES]
-        if unknown or not blocks:
-            raise EvalError(f"--blocks: unknown {unknown}; choose from {'+'.join(BLOCK_NAMES)}")
-        report = score(args.manifest, args.analyses, blocks)
-        print(f"features: {'+'.join(blocks)}")
-        print(format_report(report))
+        sets = parse_feature_sets(",".join(COMPARE) if args.compare else args.blocks)
+        if len(sets) == 1:
+            (_, blocks), = sets
+            report = score(args.manifest, args.analyses, blocks)
+            print(f"features: {'+'.join(blocks)}")
+            print(format_report(report))
+            doc = report_to_json(report)
+        else:
+            rows = [(name, blocks, score(args.manifest, args.analyses, blocks)) for name, blocks in sets]
+            print(f"feature sets on the same analyses ({args.manifest.name}; interval scores at IoU >= {rows[0][2].min_iou:g}):")
+            print(format_comparison(rows))
+            doc = {"featureSets": [{"name": n, "blocks": list(b), "report": report_to_json(r)} for n, b, r in rows]}
         if args.json:
-            args.json.write_text(json.dumps(report_to_json(report), indent=1) + "\n")
+            args.json.write_text(json.dumps(doc, indent=1) + "\n")
             print(f"wrote {args.json}")
         return 0
     except ManifestError as exc:

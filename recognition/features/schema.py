@@ -12,7 +12,12 @@ from dataclasses import dataclass
 from .appearance import HOG_SIZE, LBP_SIZE
 from .geometry import EQ5_NAMES, MESH_NAMES
 
+# A new block (cnn) is additive: no existing block's values or order change, so v1 models and
+# recordings read exactly as before; the version stays.
 FEATURE_SCHEMA_VERSION = 1
+#: Size of the `cnn` block: face-api FaceExpressionNet's pooled last-conv embedding (the 256 values
+#: its FC layer reads; ONNX output `features` of models/canonical/face_expression.onnx).
+CNN_FEATURE_SIZE = 256
 #: Number of blendshape scores (web/src/geometry/blendshapes.ts order).
 BLENDSHAPE_COUNT = 52
 
@@ -23,7 +28,7 @@ class FeatureBlock:
 
     name: str
     size: int
-    kind: str  # "landmarks" | "blendshapes" | "crop"
+    kind: str  # "landmarks" | "blendshapes" | "crop" | "cnn" (the canonical network, not extract_features)
 
 
 #: All blocks, in the order a full feature vector concatenates them.
@@ -33,8 +38,11 @@ FEATURE_BLOCKS: tuple[FeatureBlock, ...] = (
     FeatureBlock("blendshapes", BLENDSHAPE_COUNT, "blendshapes"),
     FeatureBlock("hog", HOG_SIZE, "crop"),
     FeatureBlock("lbp", LBP_SIZE, "crop"),
+    FeatureBlock("cnn", CNN_FEATURE_SIZE, "cnn"),
 )
 BLOCK_NAMES = tuple(b.name for b in FEATURE_BLOCKS)
+#: The blocks computed from the face itself (landmarks, blendshapes, crop): every block but `cnn`.
+HANDCRAFTED_BLOCK_NAMES = tuple(b.name for b in FEATURE_BLOCKS if b.kind != "cnn")
 
 
 def block_size(name: str) -> int:

@@ -11,10 +11,14 @@ import { analyze } from './analyze.mjs';
 import { spawnSync } from 'node:child_process';
 import { PYTHON, ROOT, sha256File } from './setup.mjs';
 
-/** The model kinds the bench knows: geometry = the eval's default blocks; all = every block. */
+/**
+ * The model kinds the bench knows: geometry = the eval's default blocks; all = every handcrafted
+ * block; cnn = handcrafted + CNN (the canonical network keeps running for it).
+ */
 export const BENCH_MODELS = {
   geometry: 'eq5+mesh+blendshapes',
   all: 'eq5+mesh+blendshapes+hog+lbp',
+  cnn: 'eq5+mesh+blendshapes+cnn',
 };
 
 const SOURCES = ['recognition/classify', 'recognition/features', 'training/fixtures/eval_manifest.py', 'scripts/lib/bench_model.py'];
@@ -44,7 +48,9 @@ export async function ensureBenchModels(performanceDir, kinds, log = (m) => cons
   const clip = path.join(performanceDir, 'performance.mp4');
   const groundTruth = path.join(performanceDir, 'ground_truth.csv');
   // The eval's analysis cache: same file name, same features, so either command fills it for both.
-  const analysis = path.join(ROOT, '.cache', 'eval', `${sha256File(clip).slice(0, 24)}.jsonl`);
+  // A model on the cnn block needs the analysis with it (npm run eval's `.cnn` one, which has every block).
+  const cnn = kinds.some((k) => BENCH_MODELS[k].split('+').includes('cnn'));
+  const analysis = path.join(ROOT, '.cache', 'eval', `${sha256File(clip).slice(0, 24)}${cnn ? '.cnn' : ''}.jsonl`);
 
   const base = createHash('sha256');
   base.update(path.basename(analysis));
@@ -62,7 +68,7 @@ export async function ensureBenchModels(performanceDir, kinds, log = (m) => cons
 
   if (!fs.existsSync(analysis)) {
     log(`analysing ${path.relative(ROOT, clip)} with all feature blocks (once; shared with npm run eval) …`);
-    const { frames, seconds } = await analyze(clip, analysis, { features: 'all' });
+    const { frames, seconds } = await analyze(clip, analysis, { features: 'all', cnn });
     log(`  ${frames} frames in ${seconds.toFixed(0)} s`);
   }
   log(`training ${missing.map((m) => m.kind).join(' and ')} model${missing.length > 1 ? 's' : ''} (cached in ${path.relative(ROOT, dir)}/) …`);

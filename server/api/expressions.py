@@ -22,7 +22,7 @@ from fastapi import APIRouter, HTTPException, Path, Query, Response
 from pydantic.alias_generators import to_camel
 
 from recognition.classify.model import ModelFormatError, model_from_json
-from recognition.features.schema import BLOCK_NAMES, FEATURE_SCHEMA_VERSION, block_size
+from recognition.features.schema import BLOCK_NAMES, FEATURE_SCHEMA_VERSION, HANDCRAFTED_BLOCK_NAMES, block_size
 from server import db as dbm
 from server.api.deps import AppSettings, Db, Jobs
 from server.api.schemas import (
@@ -213,7 +213,8 @@ def list_expression_sets(db: Db) -> list[ExpressionSetSummary]:
 @router.post("/sets", response_model=ExpressionSetPublic, status_code=201)
 def create_expression_set(body: ExpressionSetCreate, db: Db) -> ExpressionSetPublic:
     """Create a set; it starts with its neutral expression."""
-    chosen = set(body.feature_blocks if body.feature_blocks is not None else BLOCK_NAMES)
+    # The default stays what it was before `cnn` existed: a set that asks for none never needs the network.
+    chosen = set(body.feature_blocks if body.feature_blocks is not None else HANDCRAFTED_BLOCK_NAMES)
     if not chosen:
         raise HTTPException(422, "featureBlocks is empty: a set needs at least one feature block")
     blocks = [b for b in BLOCK_NAMES if b in chosen]  # schema order, so vectors concatenate the same way everywhere

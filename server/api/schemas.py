@@ -50,7 +50,8 @@ class ExpressionSetCreate(_Input):
     feature_blocks: list[BlockName] | None = Field(
         None,
         description="Feature blocks every recording of the set carries; stored in schema order. "
-        "Default: all blocks of the current feature schema.",
+        "Default: every handcrafted block of the current feature schema (all but `cnn`, the canonical "
+        "network's embedding, which a set must ask for).",
     )
 
 

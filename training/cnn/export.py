@@ -2,7 +2,12 @@
 
 Usage:
     python -m training.cnn.export CKPT --out model.onnx [--vectors tests/vectors/cnn_tiny.v1.json]
-        [--opset 17] [--tolerance 1e-4] [--no-embed-model]
+        [--opset 17] [--tolerance 1e-4] [--no-embed-model] [--install [DATA_DIR] [--name NAME]]
+
+--install copies the checked network and a sidecar (server.canonical_models) into the data folder's
+canonical-models/ (default: $MIMIC_DATA_DIR or ./data), where the app's Settings → Tracking →
+Canonical expressions lists it. Only the plain CNN (the r-CNN needs HoG + LBP as a second input,
+which the browser's canonical worker does not compute).
 
 Graph: input ``image`` float32 (N, 1, S, S), grey pixels / 255 (the 100 x 100 normalised crop for
 the tiny and seed000 presets), N dynamic; the r-CNN adds ``handcrafted`` float32 (N, D), the raw
@@ -31,6 +36,7 @@ import argparse
 import base64
 import hashlib
 import json
+import os
 import platform
 import shlex
 import sys
@@ -174,6 +180,32 @@ def export(ckpt_path, out, vectors=None, opset: int = 17, tolerance: float = 1e-
     return {"max_abs_diff": diff, "onnx": str(out), "vectors": None if vec_path is None else str(vec_path)}
 
 
+def install(onnx_path: Path, data_dir: Path, name: str | None = None, log=print) -> Path:
+    """Copy an exported plain-CNN network and its sidecar into ``data_dir``/canonical-models."""
+    import onnx
+
+    from server.canonical_models import install_model
+
+    proto = onnx.load(str(onnx_path))
+    meta = next((json.loads(p.value) for p in proto.metadata_props if p.key == "mimic.cnn"), None)
+    if meta is None:
+        raise ValueError(f"{onnx_path} has no mimic.cnn metadata: export it with python -m training.cnn.export")
+    if meta["kind"] != "cnn":
+        raise ValueError(f"{onnx_path} is an {meta['kind']}: the app runs plain CNNs only (the r-CNN needs HoG + LBP input)")
+    s = int(meta["config"]["input_size"])
+    model_id = "".join(c if c.isalnum() or c in "._-" else "-" for c in onnx_path.stem)[:64].lstrip("._-") or "cnn"
+    sidecar = {
+        "format": "mimic.canonical-model", "version": 1, "id": model_id, "name": name or model_id,
+        "file": f"{model_id}.onnx", "labels": list(meta["labels"]), "output": "probabilities",
+        "input": {"name": "image", "shape": ["batch", 1, s, s], "layout": "NCHW", "range": "grey / 255",
+                  "crop": "aligned"},
+        "kind": meta["kind"], "config": meta["config"],
+    }
+    path = install_model(Path(data_dir), onnx_path.read_bytes(), sidecar)
+    log(f"installed {path} (id {model_id}): choose it in Settings -> Tracking -> Canonical expressions")
+    return path
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m training.cnn.export", description=__doc__.split("\n")[0])
     ap.add_argument("checkpoint", type=Path)
@@ -183,12 +215,17 @@ def main(argv=None) -> int:
     ap.add_argument("--tolerance", type=float, default=1e-4, help="onnxruntime vs PyTorch max abs diff")
     ap.add_argument("--n-vectors", type=int, default=4)
     ap.add_argument("--no-embed-model", action="store_true", help="leave the ONNX model out of the vectors")
+    ap.add_argument("--install", nargs="?", type=Path, const=Path(os.environ.get("MIMIC_DATA_DIR", "data")), default=None,
+                    metavar="DATA_DIR", help="also install it for the app (default data folder: $MIMIC_DATA_DIR or ./data)")
+    ap.add_argument("--name", help="the name the settings show (default: the file name)")
     args = ap.parse_args(sys.argv[1:] if argv is None else argv)
     command = "python -m training.cnn.export " + shlex.join(sys.argv[1:] if argv is None else argv)
     try:
         export(args.checkpoint, args.out, args.vectors, args.opset, args.tolerance, args.n_vectors,
                embed_model=not args.no_embed_model, command=command)
-    except AssertionError as e:
+        if args.install is not None:
+            install(args.out, args.install, args.name)
+    except (AssertionError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
     return 0

@@ -11,8 +11,10 @@ tfjs reference vectors (tests/vectors/canonical_faceapi.v1.json), and writes the
 <out>.json and the model card MODEL_CARD_face_expression.md next to the model.
 
 The ONNX model takes 'input' [N, 112, 112, 3] float32, RGB 0..255 (NHWC, the layout of
-ImageData), and returns 'probabilities' [N, 7] (softmax). The mean subtraction and the division
-by 255 are inside the graph.
+ImageData), and returns 'probabilities' [N, 7] (softmax) and 'features' [N, 256], the pooled
+last-conv activations the FC layer reads (the `cnn` feature block of custom expressions; one
+graph, so the embedding costs nothing beyond the probabilities). The mean subtraction and the
+division by 255 are inside the graph.
 
 Graph (face-api): x = (rgb - [122.782, 117.001, 104.298]) / 255, then four dense blocks
 (32, 64, 128, 256 channels), each
@@ -55,7 +57,8 @@ MEAN_RGB = (122.782, 117.001, 104.298)
 SIZE = 112
 CHANNELS = (32, 64, 128, 256)
 OPSET = 17
-INPUT_NAME, OUTPUT_NAME = "input", "probabilities"
+INPUT_NAME, OUTPUT_NAME, FEATURES_NAME = "input", "probabilities", "features"
+FEATURES_SIZE = CHANNELS[-1]
 
 
 def sha256_file(path: Path) -> str:
@@ -182,7 +185,7 @@ def build_torch_model(weights: dict[str, np.ndarray]):
             x = (x - self.mean) / 255.0
             x = self.blocks(x.permute(0, 3, 1, 2))
             x = x.mean(dim=(2, 3))  # tf.avgPool 7x7, stride 2, 'valid' on the 7x7 map
-            return torch.softmax(self.fc(x), dim=1)
+            return torch.softmax(self.fc(x), dim=1), x
 
     used = set(weights)
     names_in_model = {"fc/weights", "fc/bias"}
@@ -209,8 +212,8 @@ def export_onnx(model, out: Path) -> None:
         # warns that it cannot fold the pads subgraph; fold_constants does that below.
         warnings.simplefilter("ignore")
         torch.onnx.export(model, (dummy,), str(tmp), dynamo=False, opset_version=OPSET,
-                          input_names=[INPUT_NAME], output_names=[OUTPUT_NAME],
-                          dynamic_axes={INPUT_NAME: {0: "batch"}, OUTPUT_NAME: {0: "batch"}},
+                          input_names=[INPUT_NAME], output_names=[OUTPUT_NAME, FEATURES_NAME],
+                          dynamic_axes={INPUT_NAME: {0: "batch"}, OUTPUT_NAME: {0: "batch"}, FEATURES_NAME: {0: "batch"}},
                           do_constant_folding=True)
     m = fold_pads(fold_constants(onnx.load(str(tmp))))
     m.doc_string = ("face-api FaceExpressionNet (npm @vladmandic/face-api, MIT), converted by "
@@ -234,8 +237,8 @@ def load_vectors(path: Path = VECTORS_PATH) -> dict:
     return json.loads(Path(path).read_text())
 
 
-def run_onnx(path: Path, x: np.ndarray) -> np.ndarray:
-    return runtime.run_onnx(path, x, INPUT_NAME, OUTPUT_NAME)
+def run_onnx(path: Path, x: np.ndarray, output: str = OUTPUT_NAME) -> np.ndarray:
+    return runtime.run_onnx(path, x, INPUT_NAME, output)
 
 
 def verify(model, onnx_path: Path, vectors: dict | None) -> dict:
@@ -246,7 +249,10 @@ def verify(model, onnx_path: Path, vectors: dict | None) -> dict:
     if vectors:
         inputs.insert(0, np.stack([decode_input(c["rgb_b64"]) for c in vectors["cases"]]).astype(np.float32))
     x = np.concatenate(inputs)
-    return runtime.compare(run_onnx(onnx_path, x), run_torch(model, x), vectors, LABELS, "tfjs")
+    p_torch, f_torch = run_torch(model, x)
+    res = runtime.compare(run_onnx(onnx_path, x), p_torch, vectors, LABELS, "tfjs")
+    res["features_onnxruntime_vs_torch_max_abs"] = float(np.abs(run_onnx(onnx_path, x, FEATURES_NAME) - f_torch).max())
+    return res
 
 
 def write_sidecar(onnx_path: Path, info: dict, check: dict, vectors_path: Path) -> dict:
@@ -267,6 +273,12 @@ def write_sidecar(onnx_path: Path, info: dict, check: dict, vectors_path: Path) 
                           "zero-padded to a centred square, resized to 112x112"},
         "output": {"name": OUTPUT_NAME, "shape": ["batch", len(LABELS)], "dtype": "float32",
                    "meaning": "softmax probabilities in label order"},
+        "outputs": [
+            {"name": OUTPUT_NAME, "shape": ["batch", len(LABELS)], "meaning": "softmax probabilities in label order"},
+            {"name": FEATURES_NAME, "shape": ["batch", FEATURES_SIZE],
+             "meaning": "the pooled last-conv activations (7x7 average of dense3's 256 channels) the FC layer reads: "
+                        "the `cnn` feature block of custom expressions"},
+        ],
         "preprocessing": {"in_graph": True, "mean_rgb": list(MEAN_RGB), "divisor": 255.0, "std": None},
         "provenance": {
             "registry": "npm", "package": info["package"], "version": info["version"],

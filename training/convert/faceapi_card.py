@@ -49,6 +49,8 @@ this notice with the model.
 - Input `{side['input']['name']}`: float32 `[N, 112, 112, 3]`, **NHWC**, RGB, raw pixel values 0..255
   (exactly the bytes of an `ImageData`, alpha dropped). Batch size is dynamic.
 - Output `{side['output']['name']}`: float32 `[N, 7]`, softmax probabilities (rows sum to 1).
+- Output `features`: float32 `[N, 256]`, the 7x7 average of dense3's 256 channels, the vector the
+  FC layer reads: the `cnn` feature block of custom expressions (same run, no extra cost).
 - Label order: {labels}.
 
 ## Preprocessing

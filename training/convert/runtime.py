@@ -15,11 +15,13 @@ def run_onnx(path: Path, x: np.ndarray, input_name: str = "input", output_name: 
     return sess.run([output_name], {input_name: x.astype(np.float32)})[0]
 
 
-def run_torch(model, x: np.ndarray) -> np.ndarray:
+def run_torch(model, x: np.ndarray):
+    """The module's output as numpy; a tuple of arrays for a module with several outputs."""
     import torch
 
     with torch.no_grad():
-        return model(torch.from_numpy(x.astype(np.float32))).numpy()
+        out = model(torch.from_numpy(x.astype(np.float32)))
+    return tuple(o.numpy() for o in out) if isinstance(out, tuple) else out.numpy()
 
 
 def compare(p_ort: np.ndarray, p_torch: np.ndarray, vectors: dict | None, labels, reference: str) -> dict:

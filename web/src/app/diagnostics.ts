@@ -2,6 +2,7 @@
  * `window.mimic`: a read-only window into the live session for the browser console, the benchmark
  * and end-to-end tests — the same numbers the stats panel shows, in machine-readable form.
  */
+import { isCanonicalChoice } from '../canonical/choice';
 import type { LiveSession } from './liveSession';
 import type { PipelineMode } from '../inference/frameResult';
 import { StageStats } from '../inference/stageStats';
@@ -23,6 +24,8 @@ export interface MimicDiagnostics {
    * null — what the worker answers. The worker then computes the features the model needs.
    */
   setExpressionModel(model: unknown | string | null): Promise<{ ok: boolean; message: string; labels: readonly string[] }>;
+  /** Switch the canonical network ('face-expression', 'fer', 'off', 'user:<id>') as the settings would (the benchmark's on/off phases). */
+  setCanonicalModel(choice: string): boolean;
   /**
    * The recogniser's per-frame cost in the worker since the last resetStats: stages `features`
    * (featuresMs), `classify` (ensemble + HMM, classifyMs) and `recognition` (their sum per frame),
@@ -79,6 +82,12 @@ export function installDiagnostics(session: LiveSession): () => void {
     },
     firstFaceMs: () => firstFaceMs,
     setExpressionModel: (model) => session.setModel(typeof model === 'string' ? JSON.parse(model) : model),
+    setCanonicalModel: (choice) => {
+      const settings = session.settings;
+      if (!settings || !isCanonicalChoice(choice)) return false;
+      session.setCanonical({ ...settings, canonicalModel: choice });
+      return true;
+    },
     recognitionStats: () => ({ recognisedFrames, stages: recognition.summary() }),
   };
   return () => {

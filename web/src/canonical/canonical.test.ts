@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { cropPlacement, rgbaToNhwc } from './faceBox';
+import { cropPlacement, ferPlacement } from './faceBox';
+import { faceExpressionInfo, ferInfo, inputTensorData, userModelInfo, type UserCanonicalModel } from './modelInfo';
 import { CANONICAL_LABELS, canonicalName, reorderIndex } from './labels';
 import { initialCanonicalSmoother, smoothCanonical } from './smoothing';
 
@@ -36,8 +37,53 @@ describe('cropPlacement (port of training/convert/crop.py)', () => {
     expect(cropPlacement(box(10, 10, 10, 10, 640, 480), 640, 480, 112)).toBeNull();
     expect(cropPlacement([NaN, 0, 0], 640, 480, 112)).toBeNull();
   });
-  it('rgbaToNhwc drops alpha and keeps raw 0..255 values', () => {
-    expect(Array.from(rgbaToNhwc([1, 2, 3, 255, 4, 5, 6, 0], new Float32Array(6)))).toEqual([1, 2, 3, 4, 5, 6]);
+  it("fer's box: 1.08 x the landmark width, centred 0.405 of the height down, square", () => {
+    // Box 100..200 x 50..170 (100 wide, 120 tall): side 108, centre (150, 98.6) → 96..204 x 45..153.
+    const p = ferPlacement(box(100, 50, 200, 170, 640, 480), 640, 480, 64)!;
+    expect([p.sx, p.sy, p.sw, p.sh]).toEqual([96, 45, 108, 108]);
+    expect([p.dx, p.dy, p.dw, p.dh]).toEqual([0, 0, 64, 64]);
+    // Leaving the image at the top: the part above stays black (dy > 0).
+    const q = ferPlacement(box(100, 0, 200, 60, 640, 480), 640, 480, 64)!;
+    expect(q.sy).toBe(0);
+    expect(q.dy).toBeGreaterThan(0);
+  });
+});
+
+describe('network inputs', () => {
+  const rgba = Uint8ClampedArray.from([10, 20, 30, 255, 200, 100, 50, 0, 0, 0, 0, 255, 255, 255, 255, 255]);
+  it('face-api: NHWC RGB 0..255, alpha dropped', () => {
+    const { data, dims } = inputTensorData({ ...faceExpressionInfo('/m'), size: 2 }, { data: rgba, size: 2, channels: 4 });
+    expect(dims).toEqual([1, 2, 2, 3]);
+    expect(Array.from(data)).toEqual([10, 20, 30, 200, 100, 50, 0, 0, 0, 255, 255, 255]);
+  });
+  it("fer: NHWC grey 0..255 with OpenCV's RGB2GRAY rounding", () => {
+    const { data, dims } = inputTensorData({ ...ferInfo('/m'), size: 2 }, { data: rgba, size: 2, channels: 4 });
+    expect(dims).toEqual([1, 2, 2, 1]);
+    // 0.299*10 + 0.587*20 + 0.114*30 = 18.1 → 18; 0.299*200 + 0.587*100 + 0.114*50 = 124.2 → 124.
+    expect(Array.from(data)).toEqual([18, 124, 0, 255]);
+  });
+  it('a crop of the wrong size is refused with the sizes in the message', () => {
+    expect(() => inputTensorData(ferInfo('/m'), { data: rgba, size: 2, channels: 4 })).toThrow(/2px.*takes 64px/);
+  });
+});
+
+describe('user-trained models (GET /api/canonical-models)', () => {
+  const listed: UserCanonicalModel = {
+    id: 'mine', name: 'My CNN', labels: ['anger', 'disgust', 'fear', 'joy', 'neutral', 'sadness', 'surprise'], url: '/api/canonical-models/mine/model',
+    input: { name: 'image', shape: ['batch', 1, 100, 100], layout: 'NCHW', crop: 'aligned' }, outputName: 'probabilities',
+  };
+  it('an exported training.cnn model reads the aligned grey crop / 255', () => {
+    const info = userModelInfo(listed);
+    if ('error' in info) throw new Error(info.error);
+    expect([info.crop, info.input, info.size, info.featuresName]).toEqual(['aligned', 'nchw-grey-unit', 100, null]);
+    const { data, dims } = inputTensorData({ ...info, size: 1 }, { data: Uint8Array.from([51]), size: 1, channels: 1 });
+    expect(dims).toEqual([1, 1, 1, 1]);
+    expect(data[0]).toBeCloseTo(0.2);
+  });
+  it('says what is wrong with a model the app cannot feed', () => {
+    expect(userModelInfo({ ...listed, labels: ['joy', 'neutral'] })).toEqual({ error: expect.stringMatching(/My CNN.*no "anger"/) });
+    expect(userModelInfo({ ...listed, input: { ...listed.input, shape: ['batch', 3, 100, 100] } })).toEqual({ error: expect.stringMatching(/\[batch, 1, S, S\]/) });
+    expect(userModelInfo({ ...listed, input: { ...listed.input, shape: ['batch', 1, 64, 64] } })).toEqual({ error: expect.stringMatching(/64 px/) });
   });
 });
 

@@ -2,7 +2,8 @@
 /**
  * The canonical-expression worker: onnxruntime-web (WASM, one thread) on the face crops the
  * tracking worker sends, in parallel with the next frame's landmarks on the other core, so the
- * network's ~10 ms never lengthen a frame. One crop in flight; smoothing lives here.
+ * network's run never lengthens a frame. One crop in flight; smoothing lives here. A crop that
+ * arrives while the model loads waits for it (batch mode sends its first crop at once).
  */
 import { CanonicalStage } from './canonicalStage';
 import { CANONICAL_LABELS } from './labels';
@@ -11,7 +12,6 @@ import type { CanonicalReply, CanonicalStatusMessage, CropMessage, ToCanonicalWo
 
 declare const self: DedicatedWorkerGlobalScope;
 
-let stage: CanonicalStage | null = null;
 let smoother = initialCanonicalSmoother();
 
 const message = (err: unknown) => (err instanceof Error ? err.message : String(err));
@@ -20,30 +20,36 @@ self.onmessage = async (ev: MessageEvent<ToCanonicalWorker>) => {
   const msg = ev.data;
   if (msg.type !== 'init') return;
   const port = msg.port;
-  const reply = (r: CanonicalReply) => port.postMessage(r);
+  let loadError = '';
+  const ready: Promise<CanonicalStage | null> = CanonicalStage.create(msg.info, msg.wasmBaseUrl).then(
+    (stage) => {
+      smoother = initialCanonicalSmoother();
+      self.postMessage({ type: 'canonical', ok: true, message: 'Canonical expressions ready.' } satisfies CanonicalStatusMessage);
+      return stage;
+    },
+    (err) => {
+      loadError = message(err);
+      self.postMessage({ type: 'canonical', ok: false, message: `Canonical expressions unavailable: ${loadError}` } satisfies CanonicalStatusMessage);
+      return null;
+    },
+  );
   port.onmessage = async (e: MessageEvent<CropMessage>) => {
     const m = e.data;
     if (m.type === 'reset') {
       smoother = initialCanonicalSmoother();
       return;
     }
-    if (!stage) return reply({ type: 'error', message: 'the canonical network is not loaded' });
+    const stage = await ready;
+    if (!stage) return port.postMessage({ type: 'error', message: `the canonical network is not loaded (${loadError})` } satisfies CanonicalReply);
     try {
       const t0 = performance.now();
-      const p = await stage.classifyCrop(m.rgba, m.size);
+      const { probabilities: p, features } = await stage.classifyCrop({ data: m.pixels, size: m.size, channels: m.channels });
       const [next, s] = smoothCanonical(smoother, p);
       smoother = next;
-      reply({ type: 'result', result: { labels: CANONICAL_LABELS, probabilities: p, posterior: s.posterior, label: s.label }, inferMs: performance.now() - t0 });
+      const result = { labels: CANONICAL_LABELS, probabilities: p, posterior: s.posterior, label: s.label };
+      port.postMessage({ type: 'result', result, features, inferMs: performance.now() - t0 } satisfies CanonicalReply, features ? [features.buffer] : []);
     } catch (err) {
-      reply({ type: 'error', message: message(err) });
+      port.postMessage({ type: 'error', message: message(err) } satisfies CanonicalReply);
     }
   };
-  try {
-    await stage?.dispose();
-    stage = await CanonicalStage.create(msg.info, msg.wasmBaseUrl);
-    smoother = initialCanonicalSmoother();
-    self.postMessage({ type: 'canonical', ok: true, message: 'Canonical expressions ready.' } satisfies CanonicalStatusMessage);
-  } catch (err) {
-    self.postMessage({ type: 'canonical', ok: false, message: `Canonical expressions unavailable: ${message(err)}` } satisfies CanonicalStatusMessage);
-  }
 };

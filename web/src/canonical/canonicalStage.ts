@@ -1,35 +1,39 @@
 /**
  * The canonical-expression network: onnxruntime-web (WASM, one thread) on the face crop the
  * network was trained on, in the canonical worker. Only same-origin files: the model under
- * /models, the runtime under /wasm/ort.
+ * /models (or the server's /api/canonical-models for user models), the runtime under /wasm/ort.
  */
 import * as ort from 'onnxruntime-web/wasm';
-import { rgbaToNhwc } from './faceBox';
+import { CNN_FEATURE_SIZE } from '../features/schema';
 import { reorderIndex } from './labels';
+import { inputTensorData, type CanonicalModelInfo, type CropPixels } from './modelInfo';
 
-export interface CanonicalModelInfo {
-  readonly url: string;
-  /** The network's output order (its sidecar's `labels`). */
-  readonly labels: readonly string[];
-  readonly inputName: string;
-  readonly outputName: string;
-  /** Crop side in pixels (112 for face-api). */
-  readonly size: number;
-  /** Landmark box scale about its centre (1 = tight box). */
-  readonly boxScale: number;
+export type { CanonicalModelInfo } from './modelInfo';
+
+/** One crop's answer: probabilities in CANONICAL_LABELS order, and the `cnn` block when the network gives it. */
+export interface CanonicalOutput {
+  readonly probabilities: Float32Array;
+  readonly features: Float32Array | null;
 }
 
 /** The network itself (in the canonical worker). */
 export class CanonicalStage {
-  private readonly input: Float32Array;
+  private input: Float32Array | undefined;
   private readonly reorder: number[];
+  private readonly outputs: string[];
 
   private constructor(
     private readonly session: ort.InferenceSession,
     private readonly info: CanonicalModelInfo,
   ) {
-    this.input = new Float32Array(info.size * info.size * 3);
     this.reorder = reorderIndex(info.labels);
+    for (const name of [info.inputName]) {
+      if (!session.inputNames.includes(name)) throw new Error(`the model has no input "${name}" (it has ${session.inputNames.join(', ')})`);
+    }
+    this.outputs = [info.outputName, ...(info.featuresName ? [info.featuresName] : [])];
+    for (const name of this.outputs) {
+      if (!session.outputNames.includes(name)) throw new Error(`the model has no output "${name}" (it has ${session.outputNames.join(', ')}); re-run its converter`);
+    }
   }
 
   static async create(info: CanonicalModelInfo, wasmBaseUrl: string): Promise<CanonicalStage> {
@@ -37,17 +41,30 @@ export class CanonicalStage {
     ort.env.wasm.numThreads = 1;
     const res = await fetch(info.url);
     if (!res.ok) throw new Error(`the canonical expression model ${info.url} is missing (HTTP ${res.status}); run npm run setup`);
-    const session = await ort.InferenceSession.create(new Uint8Array(await res.arrayBuffer()), { executionProviders: ['wasm'] });
+    let session: ort.InferenceSession;
+    try {
+      session = await ort.InferenceSession.create(new Uint8Array(await res.arrayBuffer()), { executionProviders: ['wasm'], graphOptimizationLevel: 'all' });
+    } catch (err) {
+      throw new Error(`${info.url} is not a model onnxruntime can load (${err instanceof Error ? err.message : String(err)})`);
+    }
     return new CanonicalStage(session, info);
   }
 
-  /** Probabilities in CANONICAL_LABELS order for one size × size RGBA crop. */
-  async classifyCrop(rgba: ArrayLike<number>, size: number): Promise<Float32Array> {
-    if (size !== this.info.size || rgba.length !== size * size * 4) throw new Error(`crop is ${size}px / ${rgba.length} bytes, the network takes ${this.info.size}px RGBA`);
-    rgbaToNhwc(rgba, this.input);
-    const out = await this.session.run({ [this.info.inputName]: new ort.Tensor('float32', this.input, [1, size, size, 3]) });
+  /** Probabilities (CANONICAL_LABELS order) and the embedding for one crop. */
+  async classifyCrop(px: CropPixels): Promise<CanonicalOutput> {
+    const { data, dims } = inputTensorData(this.info, px, this.input);
+    this.input = data;
+    const out = await this.session.run({ [this.info.inputName]: new ort.Tensor('float32', data, dims) }, this.outputs);
     const raw = out[this.info.outputName].data as Float32Array;
-    return Float32Array.from(this.reorder, (i) => raw[i]);
+    if (raw.length !== this.reorder.length) throw new Error(`the network gave ${raw.length} probabilities for ${this.reorder.length} labels`);
+    const probabilities = Float32Array.from(this.reorder, (i) => raw[i]);
+    let features: Float32Array | null = null;
+    if (this.info.featuresName) {
+      const f = out[this.info.featuresName].data as Float32Array;
+      if (f.length !== CNN_FEATURE_SIZE) throw new Error(`the network's ${this.info.featuresName} has ${f.length} values, the cnn block ${CNN_FEATURE_SIZE}`);
+      features = Float32Array.from(f);
+    }
+    return { probabilities, features };
   }
 
   async dispose() {

@@ -1,47 +1,59 @@
 /**
  * The canonical network's face crop, cut in the tracking worker (where the frame is) and sent to
- * the canonical worker as 112 × 112 RGBA: the only per-frame cost the network adds to tracking.
+ * the canonical worker: the only per-frame cost the network adds to tracking. Box crops (face-api,
+ * fer) are RGBA from one drawImage; the aligned crop (user-trained CNNs) is the recogniser's
+ * 100 × 100 grey crop.
  */
-import type { CanonicalModelInfo } from './canonicalStage';
-import { cropPlacement } from './faceBox';
+import { makeCrop } from '../features/crop';
+import { normalizeFace, type NormalizedPoint } from '../features/normalize';
+import { cropPlacement, ferPlacement } from './faceBox';
+import type { CanonicalModelInfo, CropPixels } from './modelInfo';
 
 /** Cuts the network's crop out of a frame (in the tracking worker, where the frame is). */
 export class CanonicalCropper {
-  private readonly ctx: OffscreenCanvasRenderingContext2D;
+  private readonly ctx: OffscreenCanvasRenderingContext2D | null = null;
   readonly size: number;
 
-  constructor(private readonly info: Pick<CanonicalModelInfo, 'size' | 'boxScale'>) {
+  constructor(private readonly info: Pick<CanonicalModelInfo, 'size' | 'boxScale' | 'crop'>) {
     this.size = info.size;
+    if (info.crop === 'aligned') return;
     const canvas = new OffscreenCanvas(info.size, info.size);
     const ctx = canvas.getContext('2d', { willReadFrequently: true });
     if (!ctx) throw new Error('no 2D canvas in this worker');
     this.ctx = ctx;
   }
 
-  /** size × size RGBA of the face box (zero-padded square), or null when the landmarks give no box. */
-  crop(image: CanvasImageSource, landmarks: ArrayLike<number>, widthPx: number, heightPx: number): Uint8ClampedArray | null {
+  /** The crop's pixels, or null when the landmarks give no box. */
+  crop(image: CanvasImageSource, landmarks: ArrayLike<number>, widthPx: number, heightPx: number): CropPixels | null {
     const { size } = this.info;
-    const p = cropPlacement(landmarks, widthPx, heightPx, size, this.info.boxScale);
+    if (this.info.crop === 'aligned') {
+      const points: NormalizedPoint[] = [];
+      for (let i = 0; i + 2 < landmarks.length; i += 3) points.push({ x: landmarks[i], y: landmarks[i + 1], z: landmarks[i + 2] });
+      const frame = normalizeFace(points, widthPx, heightPx);
+      if (!frame.ok) return null;
+      return { data: makeCrop(image, frame.matrixPxToCrop), size, channels: 1 };
+    }
+    const p = this.info.crop === 'fer-box' ? ferPlacement(landmarks, widthPx, heightPx, size) : cropPlacement(landmarks, widthPx, heightPx, size, this.info.boxScale);
     if (!p) return null;
-    this.ctx.fillStyle = '#000';
-    this.ctx.fillRect(0, 0, size, size);
-    this.ctx.imageSmoothingQuality = 'high';
+    const ctx = this.ctx!;
+    ctx.fillStyle = '#000';
+    ctx.fillRect(0, 0, size, size);
+    ctx.imageSmoothingQuality = 'high';
     // A VideoFrame is drawn through a window around the box (no copy), so the browser converts only
     // that part of the frame to RGB (see features/crop.ts makeCrop for the measurement).
     const sub = videoWindow(image, p.sx, p.sy, p.sw, p.sh);
     if (sub) {
       try {
-        this.ctx.drawImage(sub.frame, p.sx - sub.x, p.sy - sub.y, p.sw, p.sh, p.dx, p.dy, p.dw, p.dh);
+        ctx.drawImage(sub.frame, p.sx - sub.x, p.sy - sub.y, p.sw, p.sh, p.dx, p.dy, p.dw, p.dh);
       } finally {
         sub.frame.close();
       }
     } else {
-      this.ctx.drawImage(image, p.sx, p.sy, p.sw, p.sh, p.dx, p.dy, p.dw, p.dh);
+      ctx.drawImage(image, p.sx, p.sy, p.sw, p.sh, p.dx, p.dy, p.dw, p.dh);
     }
-    return this.ctx.getImageData(0, 0, size, size).data;
+    return { data: ctx.getImageData(0, 0, size, size).data, size, channels: 4 };
   }
 }
-
 
 /** An even-aligned sub-frame of a plain VideoFrame holding the rectangle, or null (draw the whole image). */
 function videoWindow(image: CanvasImageSource, x: number, y: number, w: number, h: number): { frame: VideoFrame; x: number; y: number } | null {

@@ -48,13 +48,32 @@ export function cropPlacement(landmarks: ArrayLike<number>, widthPx: number, hei
   return { sx: bx0, sy: by0, sw: fw, sh: fh, dx: beforeX * k, dy: beforeY * k, dw: fw * k, dh: fh * k };
 }
 
-/** RGBA bytes of a size × size crop → NHWC float32 RGB 0..255 (the model normalises inside). */
-export function rgbaToNhwc(rgba: ArrayLike<number>, out: Float32Array): Float32Array {
-  const n = out.length / 3;
-  for (let i = 0; i < n; i++) {
-    out[i * 3] = rgba[i * 4];
-    out[i * 3 + 1] = rgba[i * 4 + 1];
-    out[i * 3 + 2] = rgba[i * 4 + 2];
+// fer's crop (training/convert/crop.py fer_box): a square of side 1.08 × the landmark box's width,
+// centred horizontally, its centre 0.405 of the box's height below the box top.
+const FER_SIDE_PER_WIDTH = 1.08;
+const FER_CENTRE_Y = 0.405;
+
+/**
+ * fer's square face box, as the two rectangles of one drawImage call (port of crop.py fer_box +
+ * grey_crop). Where the box leaves the image the crop stays black (OpenCV replicates the border
+ * there; on a face inside the frame the two agree).
+ */
+export function ferPlacement(landmarks: ArrayLike<number>, widthPx: number, heightPx: number, size: number): CropPlacement | null {
+  const tight = cropPlacement(landmarks, widthPx, heightPx, size);
+  if (!tight) return null;
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (let i = 0; i + 2 < landmarks.length; i += 3) {
+    const x = landmarks[i] * widthPx, y = landmarks[i + 1] * heightPx;
+    x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y);
   }
-  return out;
+  const side = FER_SIDE_PER_WIDTH * (x1 - x0);
+  const cx = (x0 + x1) / 2, cy = y0 + FER_CENTRE_Y * (y1 - y0);
+  const bx0 = Math.round(cx - side / 2), by0 = Math.round(cy - side / 2);
+  const bx1 = Math.round(cx + side / 2), by1 = Math.round(cy + side / 2);
+  if (!(bx1 > bx0 && by1 > by0)) return null;
+  const kx = size / (bx1 - bx0), ky = size / (by1 - by0);
+  const sx = Math.max(0, bx0), sy = Math.max(0, by0);
+  const sw = Math.min(widthPx, bx1) - sx, sh = Math.min(heightPx, by1) - sy;
+  if (!(sw > 0 && sh > 0)) return null;
+  return { sx, sy, sw, sh, dx: (sx - bx0) * kx, dy: (sy - by0) * ky, dw: sw * kx, dh: sh * ky };
 }

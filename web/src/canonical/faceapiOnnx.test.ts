@@ -18,7 +18,14 @@ const doc = JSON.parse(readFileSync(VECTORS, 'utf8')) as {
 };
 const sidecar = JSON.parse(readFileSync(`${MODEL}.json`, 'utf8')) as {
   sha256: string; labels: string[]; input: { name: string; shape: (string | number)[] }; output: { name: string };
+  outputs: { name: string }[];
 };
+// The `cnn` feature block: onnxruntime (Python, the reference) on the same crops.
+const FEATURE_VECTORS = path.join(ROOT, 'tests/vectors/canonical_faceapi_features.v1.json');
+const features = JSON.parse(readFileSync(FEATURE_VECTORS, 'utf8')) as {
+  model: { sha256: string; output: string }; tolerance: { abs: number; rel: number }; cases: { name: string; expected: number[] }[];
+};
+const FEATURE_HINT = 'regenerate with `.venv/bin/python -m training.convert.faceapi_features`';
 
 /** The NHWC float32 0..255 tensor the model takes, from 112*112*3 RGB bytes. */
 function toInput(rgb: Uint8Array, batch = 1): ort.Tensor {
@@ -39,7 +46,20 @@ describe('face-api FaceExpressionNet (ONNX) in onnxruntime-web', () => {
     expect(createHash('sha256').update(bytes).digest('hex'), HINT).toBe(sidecar.sha256);
     expect(sidecar.labels).toEqual(doc.labels);
     expect(session.inputNames).toEqual([sidecar.input.name]);
-    expect(session.outputNames).toEqual([sidecar.output.name]);
+    expect(session.outputNames).toEqual(sidecar.outputs.map((o) => o.name));
+    expect(session.outputNames).toEqual([sidecar.output.name, 'features']);
+    expect(features.model.sha256, FEATURE_HINT).toBe(sidecar.sha256);
+  });
+
+  it.each(features.cases.map((c) => [c.name, c] as const))('%s: the cnn block matches onnxruntime (Python)', async (name, f) => {
+    const c = doc.cases.find((x) => x.name === name)!;
+    const out = await session.run({ [sidecar.input.name]: toInput(new Uint8Array(Buffer.from(c.rgb_b64, 'base64'))) });
+    const got = out[features.model.output].data as Float32Array;
+    expect(got).toHaveLength(256);
+    for (let i = 0; i < got.length; i++) {
+      const tol = features.tolerance.abs + features.tolerance.rel * Math.abs(f.expected[i]);
+      expect(Math.abs(got[i] - f.expected[i]), `${name}[${i}]; ${FEATURE_HINT}`).toBeLessThanOrEqual(tol);
+    }
   });
 
   it.each(doc.cases.map((c) => [c.name, c] as const))('%s matches tfjs', async (_name, c) => {

@@ -4,7 +4,7 @@
  * the main thread hears only whether the network loaded.
  */
 import type { CanonicalResult } from '../inference/frameResult';
-import type { CanonicalModelInfo } from './canonicalStage';
+import type { CanonicalModelInfo } from './modelInfo';
 
 /** Main thread → canonical worker. */
 export type ToCanonicalWorker = {
@@ -22,14 +22,21 @@ export type CanonicalStatusMessage = { readonly type: 'canonical'; readonly ok: 
 export type CropMessage =
   | {
       readonly type: 'crop';
-      /** size × size RGBA, transferred. */
-      readonly rgba: Uint8ClampedArray;
+      /** size × size × channels bytes (RGBA for box crops, grey for the aligned crop), transferred. */
+      readonly pixels: Uint8Array | Uint8ClampedArray;
       readonly size: number;
+      readonly channels: 1 | 4;
     }
   /** A new source: forget the smoothing. */
   | { readonly type: 'reset' };
 
 /** Canonical worker → tracking worker (over the port): one per crop. */
 export type CanonicalReply =
-  | { readonly type: 'result'; readonly result: CanonicalResult; readonly inferMs: number }
+  | {
+      readonly type: 'result';
+      readonly result: CanonicalResult;
+      /** The `cnn` feature block of this crop (face-api's embedding), or null for networks without one. */
+      readonly features: Float32Array | null;
+      readonly inferMs: number;
+    }
   | { readonly type: 'error'; readonly message: string };

@@ -62,7 +62,10 @@ export async function analyzeFiles(
   }
   const tracker = new TrackerClient();
   try {
-    await tracker.init(trackerConfigFrom({ ...settings, maxFaces: 2, canonicalModel: 'off' }, featureModeFor(blocks)));
+    // A set that reads the cnn block runs face-api's network on every frame, each frame waiting for its own embedding.
+    const cnn = blocks.includes('cnn');
+    const config = trackerConfigFrom({ ...settings, maxFaces: 2, canonicalModel: cnn ? 'face-expression' : 'off' }, featureModeFor(blocks));
+    await tracker.init({ ...config, canonicalEveryFrame: cnn });
     const out: { file: string; builder: RecordingBuilder }[] = [];
     let clock = 0; // strictly increasing timestamps across files, as the landmarker requires
     for (let i = 0; i < files.length; i++) {

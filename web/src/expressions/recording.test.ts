@@ -49,7 +49,7 @@ describe('RecordingBuilder', () => {
     b.add(frame(0, { face: false }));
     b.add(frame(10, { featuresOk: false }));
     b.add(frame(20));
-    expect(b.counts).toEqual({ kept: 1, noFace: 1, featureFailures: 1 });
+    expect(b.counts).toEqual({ kept: 1, noFace: 1, featureFailures: 1, noCnn: 0 });
   });
 
   it('treats a frame missing one of the set blocks as unreadable (a geometry worker for an appearance set)', () => {
@@ -61,9 +61,21 @@ describe('RecordingBuilder', () => {
   it('refuses an empty block list', () => {
     expect(() => new RecordingBuilder([])).toThrow(/at least one feature block/);
   });
+
+  it('uploads the cnn block, and counts frames that have none yet apart (the network warming up, or not running)', () => {
+    const b = new RecordingBuilder(['eq5', 'cnn']);
+    expect(b.add(frame(0))).toBe(false);
+    expect(b.add(frame(10, { blocks: ['eq5', 'mesh', 'cnn'] }))).toBe(true);
+    expect(b.counts).toEqual({ kept: 1, noFace: 0, featureFailures: 0, noCnn: 1 });
+    expect(b.toRecordingData().frames[0].features.cnn).toHaveLength(256);
+  });
 });
 
 describe('describeTake', () => {
+  it("says when frames lacked CNN features, and what to do when that left too few", () => {
+    expect(describeTake({ kept: 40, noFace: 0, featureFailures: 0, noCnn: 2 }, 10)).toBe('40 frames captured (2 without CNN features left out)');
+    expect(describeTake({ kept: 0, noFace: 0, featureFailures: 0, noCnn: 45 }, 10)).toMatch(/45 without CNN features — choose face-api's network in Settings/);
+  });
   it('says what was captured and what was left out', () => {
     expect(describeTake({ kept: 40, noFace: 3, featureFailures: 0 }, 10)).toBe('40 frames captured (3 without a face left out)');
   });

@@ -12,6 +12,8 @@ export interface TakeCounts {
   readonly kept: number;
   readonly noFace: number;
   readonly featureFailures: number;
+  /** Frames without the `cnn` block (the canonical network not running face-api's model); absent: 0. */
+  readonly noCnn?: number;
 }
 
 /** Seven significant digits: float32 precision, half the JSON of a full double. */
@@ -21,6 +23,7 @@ export class RecordingBuilder {
   private frames: RecordingFrame[] = [];
   private noFace = 0;
   private failures = 0;
+  private noCnn = 0;
   private lastTimestamp = -Infinity;
 
   constructor(readonly blocks: readonly BlockName[]) {
@@ -41,6 +44,10 @@ export class RecordingBuilder {
     const features: Record<string, number[]> = {};
     for (const name of this.blocks) {
       const block = f.blocks[name];
+      if (!block && name === 'cnn') {
+        this.noCnn++;
+        return false;
+      }
       if (!block || block.length !== blockSize(name)) {
         this.failures++;
         return false;
@@ -58,7 +65,7 @@ export class RecordingBuilder {
   }
 
   get counts(): TakeCounts {
-    return { kept: this.frames.length, noFace: this.noFace, featureFailures: this.failures };
+    return { kept: this.frames.length, noFace: this.noFace, featureFailures: this.failures, noCnn: this.noCnn };
   }
 
   get durationMs(): number {
@@ -76,6 +83,8 @@ export function describeTake(c: TakeCounts, minFrames: number): string {
   const dropped: string[] = [];
   if (c.noFace) dropped.push(`${c.noFace} without a face`);
   if (c.featureFailures) dropped.push(`${c.featureFailures} unreadable`);
+  // A few while the network warms up are normal; all of them means it is not running face-api's model.
+  if (c.noCnn) dropped.push(`${c.noCnn} without CNN features${c.kept < minFrames ? " — choose face-api's network in Settings → Tracking" : ''}`);
   const base = `${c.kept} frame${c.kept === 1 ? '' : 's'} captured${dropped.length ? ` (${dropped.join(', ')} left out)` : ''}`;
   if (c.kept < minFrames) return `${base} — too few; an expression needs at least ${minFrames}. Face the camera and try again.`;
   return base;

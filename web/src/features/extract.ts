@@ -5,9 +5,12 @@ import { geometricEq5, meshFeatures } from './geometry';
 import type { FaceFrame, FeatureFailure } from './normalize';
 import { BLOCK_NAMES, type BlockName } from './schema';
 
-/** Computed blocks by name; `eq5` and `mesh` always, the others when their input was given. */
+/**
+ * Computed blocks by name; `eq5` and `mesh` always, the others when their input was given (`cnn`
+ * is added by the pipeline from the canonical network's latest embedding, never by extractFeatures).
+ */
 export type FeatureBlocks = { readonly [K in 'eq5' | 'mesh']: Float64Array } & {
-  readonly [K in 'blendshapes' | 'hog' | 'lbp']?: Float64Array;
+  readonly [K in 'blendshapes' | 'hog' | 'lbp' | 'cnn']?: Float64Array;
 };
 
 /** Successful extraction. */

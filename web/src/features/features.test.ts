@@ -121,14 +121,17 @@ describe('normalizeFace', () => {
 });
 
 describe('extractFeatures', () => {
-  it('fills every block of the schema with finite values', () => {
+  it('fills every block of the schema it computes with finite values (cnn comes from the canonical network)', () => {
     const res = extractFeatures(frameOf(FACE), REC.blendshapes, CROP);
     if (!res.ok) throw new Error(res.reason);
-    for (const b of FEATURE_BLOCKS) {
+    const own = FEATURE_BLOCKS.filter((b) => b.kind !== 'cnn');
+    for (const b of own) {
       expect(res.blocks[b.name]!.length).toBe(b.size);
       expect(res.blocks[b.name]!.every(Number.isFinite)).toBe(true);
     }
-    expect(concatBlocks(res.blocks).length).toBe(FEATURE_BLOCKS.reduce((s, b) => s + b.size, 0));
+    expect(res.blocks.cnn).toBeUndefined();
+    expect(concatBlocks(res.blocks, own.map((b) => b.name)).length).toBe(own.reduce((s, b) => s + b.size, 0));
+    expect(() => concatBlocks(res.blocks)).toThrow(/cnn/);
   });
 
   it('computes only the geometric blocks without blendshapes or crop', () => {
@@ -147,8 +150,9 @@ describe('extractFeatures', () => {
 
 describe('schema', () => {
   it('has the documented blocks and sizes', () => {
-    expect(BLOCK_NAMES).toEqual(['eq5', 'mesh', 'blendshapes', 'hog', 'lbp']);
-    expect(FEATURE_BLOCKS.map((b) => b.size)).toEqual([10, 41, 52, 4356, 13275]);
+    // cnn is appended: the blocks before it keep their offsets in every existing v1 vector.
+    expect(BLOCK_NAMES).toEqual(['eq5', 'mesh', 'blendshapes', 'hog', 'lbp', 'cnn']);
+    expect(FEATURE_BLOCKS.map((b) => b.size)).toEqual([10, 41, 52, 4356, 13275, 256]);
     expect(blockSize('hog')).toBe(HOG_SIZE);
     expect(REGIONS.length).toBe(225);
     expect([REGIONS[0], REGIONS[64], REGIONS[120], REGIONS[176], REGIONS[224]]).toEqual([

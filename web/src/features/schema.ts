@@ -6,11 +6,20 @@ import { BLENDSHAPE_COUNT } from '../geometry/blendshapes';
 import { HOG_SIZE, LBP_SIZE } from './appearance';
 import { EQ5_NAMES, MESH_NAMES } from './geometry';
 
-/** Bumped whenever a definition changes any value. */
+/**
+ * Bumped whenever a definition changes any value. A new block (cnn) is additive: no existing
+ * block's values or order change, so v1 models and recordings read exactly as before.
+ */
 export const FEATURE_SCHEMA_VERSION = 1;
 
+/**
+ * Size of the `cnn` block: face-api FaceExpressionNet's pooled last-conv embedding (the 256 values
+ * its FC layer reads), the ONNX output `features` of models/canonical/face_expression.onnx.
+ */
+export const CNN_FEATURE_SIZE = 256;
+
 /** The block names, in full-vector order. */
-export const BLOCK_NAMES = ['eq5', 'mesh', 'blendshapes', 'hog', 'lbp'] as const;
+export const BLOCK_NAMES = ['eq5', 'mesh', 'blendshapes', 'hog', 'lbp', 'cnn'] as const;
 /** One block's name. */
 export type BlockName = (typeof BLOCK_NAMES)[number];
 
@@ -18,7 +27,8 @@ export type BlockName = (typeof BLOCK_NAMES)[number];
 export interface FeatureBlock {
   readonly name: BlockName;
   readonly size: number;
-  readonly kind: 'landmarks' | 'blendshapes' | 'crop';
+  /** What it is computed from; `cnn` comes from the canonical network's worker, not extractFeatures. */
+  readonly kind: 'landmarks' | 'blendshapes' | 'crop' | 'cnn';
 }
 
 /** All blocks, in the order a full feature vector concatenates them. */
@@ -28,6 +38,7 @@ export const FEATURE_BLOCKS: readonly FeatureBlock[] = [
   { name: 'blendshapes', size: BLENDSHAPE_COUNT, kind: 'blendshapes' },
   { name: 'hog', size: HOG_SIZE, kind: 'crop' },
   { name: 'lbp', size: LBP_SIZE, kind: 'crop' },
+  { name: 'cnn', size: CNN_FEATURE_SIZE, kind: 'cnn' },
 ];
 
 /** Number of values in block `name`. */

@@ -26,7 +26,7 @@ export interface StageTimings {
   classifyMs?: number;
   /** Cutting the canonical network's face crop (in the tracking worker, per frame sent). */
   canonicalCropMs?: number;
-  /** The canonical network's latest inference + smoothing (in its own worker, off this frame's path). */
+  /** The canonical network's inference + smoothing whose answer this result is the first to carry (in its own worker, off this frame's path). */
   canonicalMs?: number;
   /** Everything the worker did for this frame. */
   workerMs?: number;

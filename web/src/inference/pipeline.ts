@@ -77,6 +77,12 @@ export interface FrameInput {
   readonly rigSettings: RigSettings;
   /** Recogniser features to compute (default off). */
   readonly features?: FeatureMode;
+  /**
+   * The canonical network's latest embedding of this face (the `cnn` block), or null/absent when
+   * there is none yet. It joins the computed features (it is computed elsewhere, in the canonical
+   * worker, and carried between its runs like the HMM carries probabilities).
+   */
+  readonly cnnFeatures?: Float32Array | null;
   /** Timings measured before the worker got the frame (capture, queue). */
   readonly timings?: StageTimings;
 }
@@ -117,6 +123,11 @@ export function faceFeatures(
   if (mode !== 'all') return extractFeatures(frame, blendshapes, null);
   const crop = makeCrop && !needsNoCrop(needs) ? makeCrop(image, frame.matrixPxToCrop) : null;
   return extractFeatures(frame, blendshapes, crop, needs);
+}
+
+/** The success with the `cnn` block added (a copy; float64 like every other block). */
+export function withCnnBlock(f: FeatureSuccess, cnn: ArrayLike<number>): FeatureSuccess {
+  return { ok: true, blocks: { ...f.blocks, cnn: Float64Array.from(cnn) } };
 }
 
 /** The same success without `hog` and `lbp` (partial blocks that are the model's business only). */
@@ -167,10 +178,11 @@ export function processFrame(state: PipelineState, input: FrameInput, models: Pi
   // Crop blocks that only the model wants (nobody asked for 'all', e.g. to record them): compute
   // just the regions it reads. Those partial blocks go to the model, not into the result.
   const needs = featureMode === 'all' && asked !== 'all' ? (state.recognizer?.needs ?? null) : null;
-  const computed =
+  const extracted =
     input.mode === 'full' && featureMode !== 'off' && landmarks
       ? faceFeatures(input.image, landmarks, blendshapes, width, height, featureMode, models.makeCrop, needs)
       : null;
+  const computed = extracted?.ok && input.cnnFeatures ? withCnnBlock(extracted, input.cnnFeatures) : extracted;
   const features = needs && computed?.ok ? withoutCropBlocks(computed) : computed;
   const t4 = now();
 

@@ -3,7 +3,7 @@
  * are checked by the compiler (no `any` in the protocol).
  */
 import type { RigSettings } from '../characters/rig';
-import type { CanonicalModelInfo } from '../canonical/canonicalStage';
+import type { CanonicalModelInfo } from '../canonical/modelInfo';
 import type { FeatureMode, FrameResult, PipelineMode } from './frameResult';
 
 /** Landmarker delegate: CPU by default; GPU is opt-in because headless/GPU-less browsers emulate it slowly. */
@@ -26,6 +26,12 @@ export interface TrackerConfig {
   readonly features: FeatureMode;
   /** The canonical-expression network, or null for none. */
   readonly canonical: CanonicalModelInfo | null;
+  /**
+   * Batch mode and clip analysis: the canonical network sees every frame and each result waits for
+   * its own frame's answer (probabilities and `cnn` block), so the output is deterministic.
+   * Live (false): every few frames, answers attached as they arrive.
+   */
+  readonly canonicalEveryFrame?: boolean;
   /** Folder of onnxruntime-web's WASM files (same origin). */
   readonly ortWasmBaseUrl: string;
 }
@@ -33,7 +39,14 @@ export interface TrackerConfig {
 export type ToWorker =
   | { readonly type: 'init'; readonly config: TrackerConfig }
   /** Wire (port: this worker's end of the channel to the canonical worker) or unwire the canonical network. */
-  | { readonly type: 'setCanonical'; readonly port: MessagePort | null; readonly size: number; readonly boxScale: number }
+  | {
+      readonly type: 'setCanonical';
+      readonly port: MessagePort | null;
+      /** How to cut its crop (null with no port). */
+      readonly crop: Pick<CanonicalModelInfo, 'size' | 'boxScale' | 'crop'> | null;
+      /** The network gives the `cnn` feature block. */
+      readonly cnn: boolean;
+    }
   /** Stop or resume sending crops to the canonical network (it stays loaded). */
   | { readonly type: 'pauseCanonical'; readonly paused: boolean }
   | { readonly type: 'configure'; readonly faceSelection: FaceSelection; readonly rig: RigSettings; readonly features: FeatureMode }

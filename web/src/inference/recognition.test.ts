@@ -84,7 +84,35 @@ describe('recognition stage', () => {
     expect(() => processFrame(wrong, frame(0), { landmarker: withFace })).toThrow(/expects 10 features/);
   });
 
+  it('a model on the cnn block decides once an embedding arrives, keeping its state until then', () => {
+    // Weights on cnn[0] only: a positive embedding value favours smile, a negative one neutral.
+    const m = eq5Model('v1:eq5+cnn');
+    const n = 10 + 256;
+    const w = new Array(n).fill(0);
+    w[10] = 3;
+    const doc = { ...m, featureCount: n, standardisation: { mean: new Array(n).fill(0), std: new Array(n).fill(1) },
+      ensembles: { neutral: { svms: [{ w: w.map((v) => -v), b: 0 }], weights: [1] }, smile: { svms: [{ w, b: 0 }], weights: [1] } } };
+    let s = setRecognizerModel(INITIAL_PIPELINE_STATE, doc);
+    expect(s.recognizer!.readsCnn).toBe(true);
+    const before = s.recognizer!.state;
+    let r;
+    [s, r] = processFrame(s, frame(0), { landmarker: withFace });
+    expect(r.recognition).toBeNull();
+    expect(r.features?.ok && r.features.blocks.cnn).toBeUndefined();
+    expect(s.recognizer!.state).toBe(before);
+    const smile = new Float32Array(256).fill(0);
+    smile[0] = 2;
+    for (let i = 1; i < 8; i++) [s, r] = processFrame(s, { ...frame(i), cnnFeatures: smile }, { landmarker: withFace });
+    expect(r!.features?.ok && Array.from(r!.features.blocks.cnn!.slice(0, 2))).toEqual([2, 0]);
+    expect(r!.recognition!.label).toBe('smile');
+    const frown = new Float32Array(256).fill(0);
+    frown[0] = -2;
+    for (let i = 8; i < 20; i++) [s, r] = processFrame(s, { ...frame(i), cnnFeatures: frown }, { landmarker: withFace });
+    expect(r!.recognition!.label).toBe('neutral');
+  });
+
   it('parses feature schemas', () => {
+    expect(parseFeatureSchema('v1:eq5+mesh+blendshapes+cnn')).toEqual(['eq5', 'mesh', 'blendshapes', 'cnn']);
     expect(parseFeatureSchema('v1:eq5+mesh+blendshapes')).toEqual(['eq5', 'mesh', 'blendshapes']);
     expect(() => parseFeatureSchema(7)).toThrow(/not of the form/);
   });

@@ -18,6 +18,8 @@ export interface LoadedRecognizer {
    * it reads every value. Values outside them are never read, so computing them as 0 changes nothing.
    */
   readonly needs: AppearanceNeeds | null;
+  /** The model reads the `cnn` block: the canonical network must run (face-api's, unpaused). */
+  readonly readsCnn: boolean;
   readonly state: RecognizerState;
 }
 
@@ -57,7 +59,7 @@ export function loadRecognizer(json: unknown): LoadedRecognizer {
   const needs = featureMode === 'all' ? neededRegions(blocks, model.transform?.selected ?? null) : null;
   // Build HoG's lookup tables now rather than on the first frame (~15 ms once).
   if (needs === null ? blocks.includes('hog') : needs.hog === null || needs.hog.length > 0) prepareHog();
-  return { model, blocks, featureMode, needs, state: initialRecognizerState(model) };
+  return { model, blocks, featureMode, needs, readsCnn: blocks.includes('cnn'), state: initialRecognizerState(model) };
 }
 
 /** Start a new performance: trained weights back, HMM back to neutral. */
@@ -73,6 +75,9 @@ let inputScratch: Float64Array = new Float64Array(0);
  */
 export function recognitionStep(r: LoadedRecognizer, features: FeatureBlocks | null): [LoadedRecognizer, RecognitionResult | null] {
   if (!features) return [r, null];
+  // The embedding arrives from the canonical worker a few frames after a face appears: until then
+  // nothing is decided and the state is kept, as for a frame without a face.
+  if (r.readsCnn && !features.cnn) return [r, null];
   // The input vector is read during the step only: one buffer per thread, grown as needed.
   const x = concatBlocks(features, r.blocks, inputScratch);
   if (x.buffer !== inputScratch.buffer) inputScratch = x;

@@ -5,7 +5,7 @@
  */
 import { makeCrop } from '../features/crop';
 import { createMediaPipeLandmarker } from './landmarker';
-import { INITIAL_PIPELINE_STATE, clearRestPose, imageSize, processFrame, setRecognizerModel, setRestPose, startNewSource, type CropMaker, type LandmarkSource, type PipelineState } from './pipeline';
+import { INITIAL_PIPELINE_STATE, clearRestPose, imageSize, processFrame, setRecognizerModel, setRestPose, startNewSource, withCnnBlock, type CropMaker, type LandmarkSource, type PipelineState } from './pipeline';
 import type { FromWorker, ToWorker, TrackerConfig } from './protocol';
 import { CanonicalCropper } from '../canonical/cropper';
 import type { CanonicalReply, CropMessage } from '../canonical/protocol';
@@ -43,40 +43,73 @@ let cropper: CanonicalCropper | null = null;
 let canonicalBusy = false;
 let latestCanonical: CanonicalResult | null = null;
 let canonicalInferMs: number | undefined;
-/** Frames tracked since the last crop was sent: the network sees every third frame at most (the issue allows every second or third), the HMM carries the rest. */
+/**
+ * Frames tracked since the last crop was sent: the network sees every fourth frame at most, the HMM
+ * (and, for the cnn block, the last embedding) carries the rest. On 2 cores shared with other jobs
+ * (load 6-19) every 4th instead of every 3rd raised full / landmarker-only from 0.73 to 0.88 (means of
+ * 3 and 5 `npm run bench` runs); with little load both reach the camera's 30 fps.
+ */
 let framesSinceCrop = 0;
 let canonicalPaused = false;
-const CANONICAL_EVERY = 3;
+const CANONICAL_EVERY = 4;
+/** The latest `cnn` block (face-api's embedding of the face), carried between network runs; null when the network gives none. */
+let latestCnn: Float32Array | null = null;
+let canonicalGivesCnn = false;
+/** canonicalEveryFrame (batch mode): the frame being processed waits for this reply. */
+let replyWaiter: ((r: CanonicalReply) => void) | null = null;
 
-function wireCanonical(port: MessagePort | null, info: { size: number; boxScale: number } | null) {
+function forgetCanonical() {
+  latestCanonical = null;
+  latestCnn = null;
+}
+
+function wireCanonical(port: MessagePort | null, info: ToWorker & { type: 'setCanonical' }) {
   canonicalPort?.close();
   canonicalPort = null;
   cropper = null;
   canonicalBusy = false;
-  latestCanonical = null;
-  if (!port || !info) return;
+  forgetCanonical();
+  replyWaiter?.({ type: 'error', message: 'the canonical network was switched' });
+  replyWaiter = null;
+  canonicalGivesCnn = info.cnn;
+  if (!port || !info.crop) return;
   canonicalPort = port;
-  cropper = new CanonicalCropper(info);
+  cropper = new CanonicalCropper(info.crop);
   port.onmessage = (e: MessageEvent<CanonicalReply>) => {
     canonicalBusy = false;
     if (e.data.type === 'result') {
       latestCanonical = e.data.result;
+      latestCnn = canonicalGivesCnn ? e.data.features : null;
       canonicalInferMs = e.data.inferMs;
     }
+    const w = replyWaiter;
+    replyWaiter = null;
+    w?.(e.data);
   };
 }
 
 /** Send this frame's face to the canonical worker if it is free; returns the crop time. */
-function offerCanonicalCrop(image: ImageBitmap | VideoFrame, result: FrameResult): number | undefined {
+function offerCanonicalCrop(image: ImageBitmap | VideoFrame, result: FrameResult, everyFrame: boolean): number | undefined {
   framesSinceCrop++;
-  if (canonicalPaused || !cropper || !canonicalPort || canonicalBusy || framesSinceCrop < CANONICAL_EVERY || !result.landmarks || result.mode !== 'full') return undefined;
+  if (canonicalPaused || !cropper || !canonicalPort || canonicalBusy || !result.landmarks || result.mode !== 'full') return undefined;
+  if (!everyFrame && framesSinceCrop < CANONICAL_EVERY) return undefined;
   framesSinceCrop = 0;
   const t0 = performance.now();
-  const rgba = cropper.crop(image, result.landmarks, result.sourceWidthPx, result.sourceHeightPx);
-  if (!rgba) return undefined;
+  const px = cropper.crop(image, result.landmarks, result.sourceWidthPx, result.sourceHeightPx);
+  if (!px) return undefined;
   canonicalBusy = true;
-  canonicalPort.postMessage({ type: 'crop', rgba, size: (cropper as CanonicalCropper).size } satisfies CropMessage, [rgba.buffer]);
+  canonicalPort.postMessage({ type: 'crop', pixels: px.data, size: px.size, channels: px.channels } satisfies CropMessage, [px.data.buffer]);
   return performance.now() - t0;
+}
+
+/** canonicalEveryFrame: this frame's own answer, attached to its result (the `cnn` block joins its features). */
+async function withOwnCanonical(result: FrameResult, sent: boolean): Promise<FrameResult> {
+  if (!sent) return { ...result, canonical: null };
+  const reply = await new Promise<CanonicalReply>((resolve) => (replyWaiter = resolve));
+  if (reply.type !== 'result') throw new Error(`the canonical network failed on this frame: ${reply.message}`);
+  const f = result.features;
+  const features = f?.ok && canonicalGivesCnn && reply.features ? withCnnBlock(f, reply.features) : f;
+  return { ...result, features, canonical: reply.result };
 }
 
 function send(msg: FromWorker, transfer: Transferable[] = []) {
@@ -108,14 +141,14 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
       return;
     case 'pauseCanonical':
       canonicalPaused = msg.paused;
-      if (canonicalPaused) latestCanonical = null;
+      if (canonicalPaused) forgetCanonical();
       return;
     case 'setCanonical':
-      wireCanonical(msg.port, msg.port ? { size: msg.size, boxScale: msg.boxScale } : null);
+      wireCanonical(msg.port, msg);
       return;
     case 'newSource':
       state = startNewSource(state);
-      latestCanonical = null;
+      forgetCanonical();
       canonicalPort?.postMessage({ type: 'reset' } satisfies CropMessage);
       return;
     case 'setRest':
@@ -147,6 +180,7 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
       const { image } = msg;
       try {
         if (!landmarker || !config) throw new Error('the tracker is not ready yet');
+        const everyFrame = config.canonicalEveryFrame === true;
         const size = imageSize(image);
         lastAspect = size.height > 0 ? size.width / size.height : lastAspect;
         const [next, result] = processFrame(
@@ -159,17 +193,26 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
             faceSelection: config.faceSelection,
             rigSettings: config.rig,
             features: config.features,
+            // Live, the model reads the newest embedding (a few frames old); every-frame mode adds this frame's own below.
+            cnnFeatures: everyFrame ? null : latestCnn,
             timings: { captureMs: msg.captureMs, queueMs },
           },
           { landmarker, makeCrop: cropFromFrame },
         );
         state = next;
-        const cropMs = offerCanonicalCrop(image, result);
-        const canonicalTimings = cropMs === undefined ? {} : { canonicalCropMs: cropMs, canonicalMs: canonicalInferMs };
+        const cropMs = offerCanonicalCrop(image, result, everyFrame);
+        // The frame is closed in `finally` only: closing it here as well (before the reply below)
+        // made the page's next <video> frames unusable in Chromium 156 (clip uploads failed with
+        // "The image source is not usable").
+        const own = everyFrame ? await withOwnCanonical(result, cropMs !== undefined) : null;
+        // Each inference is counted once, on the first result that carries its answer.
+        const inferMs = canonicalInferMs;
+        canonicalInferMs = undefined;
+        const canonicalTimings = { ...(cropMs === undefined ? {} : { canonicalCropMs: cropMs }), ...(inferMs === undefined ? {} : { canonicalMs: inferMs }) };
         const timings = { ...result.timings, ...canonicalTimings, workerMs: performance.now() - startMs };
         // The canonical result lags by the frames its worker needs; without a face there is none.
-        const canonical = result.landmarks ? latestCanonical : null;
-        send({ type: 'result', result: { ...result, canonical, timings } });
+        const canonical = own ? own.canonical : result.landmarks ? latestCanonical : null;
+        send({ type: 'result', result: { ...(own ?? result), canonical, timings } });
       } catch (err) {
         send({ type: 'frameError', frameId: msg.frameId, message: message(err) });
       } finally {

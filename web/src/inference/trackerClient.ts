@@ -8,6 +8,7 @@ import type { FeatureMode, FrameResult, PipelineMode } from './frameResult';
 import type { FaceSelection, FromWorker, ToWorker, TrackerConfig } from './protocol';
 import type { RigSettings } from '../characters/rig';
 import type { CanonicalStatusMessage, ToCanonicalWorker } from '../canonical/protocol';
+import { givesCnnFeatures } from '../canonical/modelInfo';
 
 export type TrackerStatus =
   | { readonly kind: 'loading' }
@@ -49,6 +50,8 @@ export class TrackerClient {
   /** Whether the canonical-expression network loaded (null until the worker says). */
   canonicalStatus: { ok: boolean; message: string } | null = null;
   canonicalPaused = false;
+  /** The canonical network now wired (its id), or null. */
+  canonicalModelId: string | null = null;
   onCanonicalStatus: (s: { ok: boolean; message: string }) => void = () => {};
 
   constructor() {
@@ -132,8 +135,9 @@ export class TrackerClient {
     this.canonicalWorker?.terminate();
     this.canonicalWorker = null;
     this.canonicalStatus = null;
+    this.canonicalModelId = info?.id ?? null;
     if (!info) {
-      this.post({ type: 'setCanonical', port: null, size: 0, boxScale: 1 });
+      this.post({ type: 'setCanonical', port: null, crop: null, cnn: false });
       return;
     }
     const channel = new MessageChannel();
@@ -148,7 +152,7 @@ export class TrackerClient {
     };
     worker.postMessage({ type: 'init', info, wasmBaseUrl: ortWasmBaseUrl, port: channel.port2 } satisfies ToCanonicalWorker, [channel.port2]);
     this.canonicalWorker = worker;
-    this.post({ type: 'setCanonical', port: channel.port1, size: info.size, boxScale: info.boxScale }, [channel.port1]);
+    this.post({ type: 'setCanonical', port: channel.port1, crop: { size: info.size, boxScale: info.boxScale, crop: info.crop }, cnn: givesCnnFeatures(info) }, [channel.port1]);
   }
 
   /** Stop (true) or resume sending faces to the canonical network, keeping it loaded. */

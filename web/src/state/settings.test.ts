@@ -26,4 +26,10 @@ describe('settings', () => {
   it('defaults to the CPU delegate (GPU is emulated slowly without a GPU)', () => {
     expect(DEFAULT_SETTINGS.delegate).toBe('CPU');
   });
+
+  it('canonical model: the two built-in networks, off, and user models by id; anything else falls back to face-api', () => {
+    expect(DEFAULT_SETTINGS.canonicalModel).toBe('face-expression');
+    for (const v of ['face-expression', 'fer', 'off', 'user:my-cnn', 'user:run_3.v2']) expect(validateSettings({ canonicalModel: v }).canonicalModel).toBe(v);
+    for (const v of ['FER', 'user:', 'user:../x', 'user:a b', 'tfjs', 3, null]) expect(validateSettings({ canonicalModel: v }).canonicalModel).toBe('face-expression');
+  });
 });

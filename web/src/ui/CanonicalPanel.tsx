@@ -12,7 +12,8 @@ export interface CanonicalPanelHandle {
   update(tMs: number, r: CanonicalResult | null | undefined): void;
 }
 
-export const CanonicalPanel = forwardRef<CanonicalPanelHandle, { status: string | null }>(function CanonicalPanel({ status }, ref) {
+/** `model`: the id of the network in use (data-model, for tests and the curious), or null. */
+export const CanonicalPanel = forwardRef<CanonicalPanelHandle, { status: string | null; model?: string | null }>(function CanonicalPanel({ status, model = null }, ref) {
   const bars = useRef<(HTMLDivElement | null)[]>([]);
   const values = useRef<(HTMLSpanElement | null)[]>([]);
   const plot = useRef<ProbabilityPlotHandle>(null);
@@ -36,7 +37,7 @@ export const CanonicalPanel = forwardRef<CanonicalPanelHandle, { status: string 
   }));
 
   return (
-    <div className="canonical" ref={root} data-testid="canonical-panel">
+    <div className="canonical" ref={root} data-testid="canonical-panel" data-model={model ?? 'none'}>
       {status && <p className="muted" data-testid="canonical-status">{status}</p>}
       {CANONICAL_LABELS.map((label, i) => (
         <div className="canonical-row" key={label} data-label={label}>

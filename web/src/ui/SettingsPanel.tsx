@@ -1,4 +1,6 @@
 /** Tracking, smoothing and overlay settings. Changes apply live and persist. */
+import { useEffect, useState } from 'react';
+import { api, type CanonicalModelList } from '../api/client';
 import type { Settings } from '../state/settings';
 
 interface Props {
@@ -8,6 +10,14 @@ interface Props {
 
 export function SettingsPanel({ settings: s, onChange }: Props) {
   const set = <K extends keyof Settings>(k: K, v: Settings[K]) => onChange({ ...s, [k]: v });
+  // User-trained networks in the data folder (python -m training.cnn.export --install); none without a server.
+  const [userModels, setUserModels] = useState<CanonicalModelList['models']>([]);
+  useEffect(() => {
+    let live = true;
+    api.listCanonicalModels().then((l) => live && setUserModels(l.models), () => live && setUserModels([]));
+    return () => void (live = false);
+  }, []);
+  const chosenUser = s.canonicalModel.startsWith('user:') && !userModels.some((m) => `user:${m.id}` === s.canonicalModel);
   return (
     <div className="settings" data-testid="settings">
       <fieldset>
@@ -29,6 +39,9 @@ export function SettingsPanel({ settings: s, onChange }: Props) {
           Canonical expressions{' '}
           <select value={s.canonicalModel} onChange={(e) => set('canonicalModel', e.target.value as Settings['canonicalModel'])} data-testid="canonical-model">
             <option value="face-expression">face-api FaceExpressionNet (default)</option>
+            <option value="fer">fer mini-Xception (FER2013, 64×64 grey)</option>
+            {userModels.map((m) => <option key={m.id} value={`user:${m.id}`}>{m.name} (yours)</option>)}
+            {chosenUser && <option value={s.canonicalModel}>{s.canonicalModel.slice(5)} (not available)</option>}
             <option value="off">Off</option>
           </select>
         </label>
