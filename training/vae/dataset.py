@@ -20,6 +20,13 @@ Errors name the file and line (``DatasetError``).
 
     python -m training.vae.dataset export-synthetic OUT_DIR --preset tiny   # write OBJ + CSV
     python -m training.vae.dataset check DATA.csv                            # import and summarise
+    python -m training.vae.dataset from-server --data-dir data OUT/faces.csv # the app's recorded face data
+
+``from-server`` reads the server's database and frame files (``server.face_data``) without changing
+them: every capture session with neutral frames becomes one identity (``p<performer>-s<session>``;
+no names leave the server), its neutral row the mean of its neutral frames, and every other recorded
+expression ``--frames-per-expression`` rows (default 1): the frames split into that many runs in
+capture order, each run's mean vertices and mean blendshape scores (the blendweights).
 """
 
 from __future__ import annotations
@@ -191,6 +198,69 @@ def export_csv(data: FaceData, out_dir: Path, triangles: np.ndarray | None = Non
     return csv_path
 
 
+def export_from_server(data_dir: Path, out_csv: Path, frames_per_expression: int = 1, log=print) -> dict:
+    """Write the server's recorded face data as OBJ + CSV (see the module docstring); returns a summary."""
+    import sqlite3
+    from contextlib import closing
+
+    from server.face_data import NEUTRAL, session_frames
+    from server.settings import DATABASE_FILENAME
+
+    if frames_per_expression < 1:
+        raise DatasetError(f"--frames-per-expression must be at least 1, got {frames_per_expression}")
+    data_dir = Path(data_dir)
+    db_path = data_dir / DATABASE_FILENAME
+    if not db_path.is_file():
+        raise DatasetError(f"{db_path}: no Mimic database here; pass the server's --data-dir (default ./data)")
+    out_csv = Path(out_csv)
+    out_dir = out_csv.parent
+    try:
+        from .topology import load_topology
+
+        triangles = load_topology().triangles
+    except FileNotFoundError:  # the OBJs are still valid without faces
+        triangles = None
+    summary = {"identities": 0, "rows": 0, "skipped_sessions": []}
+    # Read-only: exporting must never change (or lock for writing) what the server stores.
+    with closing(sqlite3.connect(f"file:{db_path}?mode=ro", uri=True)) as conn:
+        conn.row_factory = sqlite3.Row
+        try:
+            sessions = conn.execute("SELECT id, performer_id FROM face_sessions ORDER BY id").fetchall()
+        except sqlite3.OperationalError as exc:
+            raise DatasetError(f"{db_path}: no face data tables ({exc}); start the server once to migrate it") from None
+        rows: list[list[str]] = []
+        for sess in sessions:
+            by_expr = session_frames(conn, data_dir, sess["id"])
+            ident = f"p{sess['performer_id']}-s{sess['id']}"
+            if NEUTRAL not in by_expr:
+                summary["skipped_sessions"].append(sess["id"])
+                log(f"skipping capture session {sess['id']}: it has no neutral frames")
+                continue
+            summary["identities"] += 1
+            for name, frames in by_expr.items():
+                runs = [np.arange(frames.frame_count)] if name == NEUTRAL else \
+                    np.array_split(np.arange(frames.frame_count), min(frames_per_expression, frames.frame_count))
+                for j, idx in enumerate(runs):
+                    verts = frames.vertices[idx].astype(np.float64).mean(axis=0).reshape(-1, 3)
+                    shapes = np.zeros(BLENDSHAPE_COUNT) if name == NEUTRAL else \
+                        frames.blendshapes[idx].astype(np.float64).mean(axis=0)
+                    stem = name.replace(" ", "_") if len(runs) == 1 else f"{name.replace(' ', '_')}_{j + 1}"
+                    rel = f"{ident}/{stem}.obj"
+                    write_obj(out_dir / rel, verts, triangles)
+                    rows.append([ident, name, rel] + [f"{x:.6g}" for x in shapes])
+    if not rows:
+        raise DatasetError(f"{db_path}: no capture session has neutral frames; record neutral first")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    tmp = out_csv.with_suffix(".tmp")
+    with tmp.open("w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(list(REQUIRED_COLUMNS) + list(BLENDSHAPE_NAMES))
+        wr.writerows(rows)
+    tmp.replace(out_csv)
+    summary["rows"] = len(rows)
+    return summary
+
+
 def split_identities(data: FaceData, test: int | list[str]) -> tuple[FaceData, FaceData]:
     """Hold out identities: the last ``test`` of them (CSV order) or those named."""
     if isinstance(test, int):
@@ -216,6 +286,11 @@ def main(argv: list[str] | None = None) -> int:
     ex.add_argument("--expressions", type=int)
     ex.add_argument("--seed", type=int, default=0)
     ex.add_argument("--no-weights", action="store_true", help="leave the blendweight columns out")
+    fs = sub.add_parser("from-server", help="the app's recorded face data (server data folder) as OBJ + CSV")
+    fs.add_argument("--data-dir", type=Path, required=True, help="the server's data folder (holds mimic.sqlite3)")
+    fs.add_argument("out_csv", type=Path, help="CSV to write; OBJs go into folders beside it")
+    fs.add_argument("--frames-per-expression", type=int, default=1,
+                    help="rows per recorded expression: its frames split into this many runs, one mean each")
     ck = sub.add_parser("check", help="import a CSV dataset and print a summary")
     ck.add_argument("csv", type=Path)
     ck.add_argument("--scale", type=float, default=1.0)
@@ -230,6 +305,14 @@ def main(argv: list[str] | None = None) -> int:
                         args.seed)
         path = export_csv(data, args.out_dir, load_topology().triangles, with_weights=not args.no_weights)
         print(f"wrote {len(data.identity)} meshes of {data.n_identities} identities: {path}")
+        return 0
+    if args.cmd == "from-server":
+        try:
+            res = export_from_server(args.data_dir, args.out_csv, args.frames_per_expression)
+        except DatasetError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
+        print(f"wrote {res['rows']} meshes of {res['identities']} identities: {args.out_csv}")
         return 0
     try:
         data = load_csv(args.csv, scale=args.scale)

@@ -16,6 +16,7 @@ export type TrainingJob = Schemas['TrainingJobPublic'];
 export type ModelInfo = Schemas['ModelPublic'];
 export type ModelDocument = Schemas['ExpressionModelDocument'];
 export type SetExport = Schemas['ExpressionSetExport'];
+export type CanonicalModelList = Schemas['CanonicalModelList'];
 
 export class ApiError extends Error {
   constructor(
@@ -41,7 +42,7 @@ export function apiUrl(path: ApiPath, params: Record<string, string | number> = 
 }
 
 /** The server's words for a failed response, or a plain description when the body is not ours. */
-async function errorFrom(res: Response, what: string): Promise<ApiError> {
+export async function errorFrom(res: Response, what: string): Promise<ApiError> {
   let detail = `${res.status} ${res.statusText}`.trim();
   try {
     const body = (await res.json()) as { detail?: unknown };
@@ -52,7 +53,12 @@ async function errorFrom(res: Response, what: string): Promise<ApiError> {
   return new ApiError(res.status, `${what} failed: ${detail}`);
 }
 
-async function call<T>(method: Method, url: string, what: string, body?: unknown): Promise<T> {
+/** The request never reached the server (it is not running, or the page lost the network). */
+export function unreachable(what: string, err: unknown): ApiError {
+  return new ApiError(0, `${what} failed: the Mimic server is not reachable (${err instanceof Error ? err.message : String(err)}); is \`npm run app\` running?`);
+}
+
+export async function call<T>(method: Method, url: string, what: string, body?: unknown): Promise<T> {
   let res: Response;
   try {
     res = await fetch(url, {
@@ -61,7 +67,7 @@ async function call<T>(method: Method, url: string, what: string, body?: unknown
       body: body === undefined ? undefined : typeof body === 'string' ? body : JSON.stringify(body),
     });
   } catch (err) {
-    throw new ApiError(0, `${what} failed: the Mimic server is not reachable (${err instanceof Error ? err.message : String(err)}); is \`npm run app\` running?`);
+    throw unreachable(what, err);
   }
   if (!res.ok) throw await errorFrom(res, what);
   if (res.status === 204) return undefined as T;
@@ -102,6 +108,8 @@ export const api = {
   importSet: (fileText: string, name?: string) =>
     call<ExpressionSet>('POST', apiUrl('/sets/import', {}, { name }), 'Importing the set', fileText),
   jobEventsUrl: (jobId: number) => apiUrl('/jobs/{jobId}/events', { jobId }),
+  /** User-trained canonical networks in the data folder, and the files that cannot be used. */
+  listCanonicalModels: () => call<CanonicalModelList>('GET', apiUrl('/canonical-models'), 'Listing canonical models'),
 };
 
 const FINAL_STATUSES: readonly TrainingJob['status'][] = ['succeeded', 'failed'];

@@ -89,12 +89,27 @@ export type SwapState = Readonly<Record<SwapSlot, string | null>>;
 /** Semantic state a character reports for UI and tests (also written as data-* attributes on its root). */
 export type CharacterDebugState = Readonly<Record<string, string | number>>;
 
+/** How a character is mounted; the live app passes none. */
+export interface MountOptions {
+  /**
+   * The caller awaits prepare() before the first render (the offscreen exporter): mount only sets
+   * up the DOM and leaves the heavy work (building geometry, compiling shaders, the first draw) to
+   * prepare(), so no single task blocks the page. Characters without prepare() ignore it.
+   */
+  readonly deferSetup?: boolean;
+}
+
 export interface Character {
   readonly id: string;
   readonly displayName: string;
   readonly kind: 'cutout' | 'mesh';
   /** Create the character's own DOM (an <svg> or a <canvas>) inside the container. */
-  mount(container: HTMLElement): void;
+  mount(container: HTMLElement, options?: MountOptions): void;
+  /**
+   * After a mount with `deferSetup`: do the set-up mount left out, spread over several tasks, and
+   * resolve once render() draws the character. Characters without it are ready after mount.
+   */
+  prepare?(): Promise<void>;
   /** Draw one frame; called from the renderer's animation loop. Must not allocate per call on the hot path. */
   render(rig: RigFrame): void;
   /** The container changed size (CSS pixels). */

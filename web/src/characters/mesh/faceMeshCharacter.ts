@@ -5,7 +5,7 @@
  * canonical rest mesh so the panel is never empty.
  */
 import { BufferAttribute, BufferGeometry, DoubleSide, DynamicDrawUsage, Mesh, MeshStandardMaterial } from 'three';
-import type { Character, CharacterDebugState, RigFrame } from '../types';
+import type { Character, CharacterDebugState, MountOptions, RigFrame } from '../types';
 import { CANONICAL_VERTEX_COUNT, loadCanonicalFaceMesh, type CanonicalFaceMesh } from './canonicalMesh';
 import {
   FACE_FIT,
@@ -15,7 +15,7 @@ import {
   mirroredTriangles,
   restMeshToWorld,
 } from './landmarkSpace';
-import { MeshStage, round2 } from './meshStage';
+import { MeshStage, nextTask, round2 } from './meshStage';
 
 export const FACE_MESH_ID = 'face-mesh';
 
@@ -47,12 +47,17 @@ class FaceMeshCharacter implements Character {
   private faceFound = false;
   /** Bumped on every mount/dispose so a late mesh load cannot attach to a disposed stage. */
   private generation = 0;
+  /** Mounted with deferSetup: the mesh's first draw waits for prepare(), which compiles its shaders first. */
+  private deferDraw = false;
+  /** Settles once the mesh has loaded (or failed to). */
+  private loading: Promise<void> = Promise.resolve();
 
   constructor(private readonly options: FaceMeshOptions = {}) {}
 
-  mount(container: HTMLElement): void {
+  mount(container: HTMLElement, options: MountOptions = {}): void {
     if (this.stage) this.dispose();
     const generation = ++this.generation;
+    this.deferDraw = options.deferSetup === true;
     // Room for the fitted face at its largest plus the head-offset margin.
     const half = (FACE_FIT.faceHeight * FACE_FIT.maxSizeFactor) / 2 + FACE_FIT.maxOffset * 0.5;
     this.stage = new MeshStage(container, { characterId: this.id, halfHeight: half, halfWidth: half * 0.85 });
@@ -60,7 +65,7 @@ class FaceMeshCharacter implements Character {
     this.writeAttrs();
     if (this.stage.webgl !== 'ok') return;
     const load = this.options.loadMesh ?? (() => loadCanonicalFaceMesh());
-    load().then(
+    this.loading = load().then(
       (mesh) => {
         if (generation === this.generation) this.attachMesh(mesh);
       },
@@ -108,6 +113,22 @@ class FaceMeshCharacter implements Character {
     stage.scene.add(face);
     this.meshState = 'ready';
     this.writeAttrs();
+    if (!this.deferDraw) stage.draw();
+  }
+
+  /** The deferred mount: wait for the mesh, compile its shaders without blocking, then draw it once. */
+  async prepare(): Promise<void> {
+    const stage = this.stage;
+    const generation = this.generation;
+    if (!stage || !this.deferDraw) return;
+    await this.loading;
+    const current = () => generation === this.generation && this.stage === stage;
+    if (!current() || this.meshState !== 'ready') return;
+    await stage.compile();
+    if (!current()) return;
+    await nextTask();
+    if (!current()) return;
+    this.deferDraw = false;
     stage.draw();
   }
 

@@ -5,15 +5,18 @@
 import type { Character } from '../types';
 import { FACE_MESH_ID, createFaceMeshCharacter } from './faceMeshCharacter';
 import { MOCHI_ID, createMochiCharacter } from './mochiCharacter';
+import { SEMANTIC_FACE_ID, createSemanticFaceCharacter } from './semanticFaceCharacter';
 
 export { FACE_MESH_ID } from './faceMeshCharacter';
 export { MOCHI_ID } from './mochiCharacter';
+export { SEMANTIC_FACE_ID } from './semanticFaceCharacter';
 export { WEBGL_UNAVAILABLE_MESSAGE } from './meshStage';
 
 /** The mesh characters, in menu order. */
 export const MESH_CHARACTERS: readonly { readonly id: string; readonly displayName: string }[] = [
   { id: FACE_MESH_ID, displayName: 'Face mesh' },
   { id: MOCHI_ID, displayName: 'Mochi' },
+  { id: SEMANTIC_FACE_ID, displayName: 'Semantic face' },
 ];
 
 /** Create an unmounted mesh character by id; throws for an unknown id. */
@@ -23,6 +26,8 @@ export function createMeshCharacter(id: string): Character {
       return createFaceMeshCharacter();
     case MOCHI_ID:
       return createMochiCharacter();
+    case SEMANTIC_FACE_ID:
+      return createSemanticFaceCharacter();
     default:
       throw new Error(`Unknown mesh character "${id}" (known: ${MESH_CHARACTERS.map((c) => c.id).join(', ')})`);
   }

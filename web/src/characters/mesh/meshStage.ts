@@ -39,11 +39,19 @@ export function fitCameraDistance(aspect: number, halfHeight: number, halfWidth:
   return Math.max(halfHeight / tanHalf, halfWidth / (tanHalf * a));
 }
 
+let softwareCache: boolean | null = null;
+
 /**
  * True when WebGL is a CPU rasteriser (SwiftShader, llvmpipe): then every pixel costs CPU time that
  * the face tracker needs, so the stage renders without multisampling and at a reduced pixel ratio.
  */
 function softwareRenderer(doc: Document): boolean {
+  // The probe costs a whole WebGL context; the answer holds for the page's life.
+  softwareCache ??= probeSoftwareRenderer(doc);
+  return softwareCache;
+}
+
+function probeSoftwareRenderer(doc: Document): boolean {
   try {
     const probe = doc.createElement('canvas');
     const gl = probe.getContext('webgl2');
@@ -173,6 +181,15 @@ export class MeshStage {
     this.renderer?.render(this.scene, this.camera);
   }
 
+  /**
+   * Compile the scene's shaders ahead of the first draw (which would otherwise compile them in its
+   * own task); where the browser compiles in parallel (KHR_parallel_shader_compile) the page keeps
+   * running meanwhile. Resolves at once without WebGL.
+   */
+  async compile(): Promise<void> {
+    if (this.renderer) await this.renderer.compileAsync(this.scene, this.camera);
+  }
+
   dispose(): void {
     if (this.renderer) {
       this.renderer.dispose();
@@ -181,6 +198,13 @@ export class MeshStage {
     }
     this.root.remove();
   }
+}
+
+/** Hand the thread back for one task (input, rendering and timers run in between). */
+export function nextTask(): Promise<void> {
+  const s = (globalThis as { scheduler?: { yield?: () => Promise<void> } }).scheduler;
+  if (s?.yield) return s.yield();
+  return new Promise((resolve) => setTimeout(resolve, 0));
 }
 
 /** A number rounded to two decimals, as the data-* attributes show it. */

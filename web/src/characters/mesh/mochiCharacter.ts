@@ -3,10 +3,19 @@
  * mochiGeometry.ts) and the rig's head pose and gaze.
  */
 import { DataTexture, Group, Mesh, MeshToonMaterial, NearestFilter, RedFormat } from 'three';
-import type { Character, CharacterDebugState, RigFrame } from '../types';
+import type { Character, CharacterDebugState, MountOptions, RigFrame } from '../types';
 import { applyMorphMapping, blinkFromEyeOpen, createMorphMapping, type MorphMapping } from './blendshapeMorphs';
-import { MOCHI_COLORS, buildMochiEyeGeometries, buildMochiHeadGeometry, mochiEyeCenter, mochiEyeYaw } from './mochiGeometry';
-import { MeshStage, round2 } from './meshStage';
+import {
+  MOCHI_COLORS,
+  buildMochiEyeGeometries,
+  buildMochiHeadGeometry,
+  mochiEyeCenter,
+  mochiEyeYaw,
+  mochiHeadData,
+  prepareMochiHeadData,
+  type MochiHeadData,
+} from './mochiGeometry';
+import { MeshStage, nextTask, round2 } from './meshStage';
 
 export const MOCHI_ID = 'mochi';
 
@@ -53,21 +62,63 @@ class MochiCharacter implements Character {
   private jawIndex = -1;
   private readonly disposables: { dispose(): void }[] = [];
   private faceFound = false;
+  /** Mounted with deferSetup and prepare() has not attached the meshes yet. */
+  private setupPending = false;
+  /** Bumped on every mount/dispose so a prepare() still running cannot touch a later stage. */
+  private generation = 0;
+  private preparing: Promise<void> | null = null;
 
-  mount(container: HTMLElement): void {
+  mount(container: HTMLElement, options: MountOptions = {}): void {
     if (this.stage) this.dispose();
+    this.generation++;
+    this.preparing = null;
     // Head radius 1 plus ears, the largest headScale and offset.
     this.stage = new MeshStage(container, { characterId: this.id, halfHeight: 1.45, halfWidth: 1.45 });
     this.writeAttrs(0);
     if (this.stage.webgl !== 'ok') return;
+    if (options.deferSetup) {
+      this.setupPending = true;
+      return;
+    }
+    this.attach(mochiHeadData());
+    this.stage.draw();
+  }
 
+  /** The deferred mount: geometry built over several tasks, shaders compiled before the first draw, then that draw. */
+  prepare(): Promise<void> {
+    // Concurrent callers share one run (a second would attach the meshes twice).
+    if (this.setupPending) this.preparing ??= this.finishSetup();
+    return this.preparing ?? Promise.resolve();
+  }
+
+  private async finishSetup(): Promise<void> {
+    const stage = this.stage!;
+    const generation = this.generation;
+    const current = () => this.generation === generation && this.stage === stage;
+    const data = await prepareMochiHeadData(nextTask);
+    if (!current()) return;
+    this.attach(data);
+    this.setupPending = false;
+    await nextTask();
+    if (!current()) return;
+    await stage.compile();
+    if (!current()) return;
+    await nextTask();
+    if (!current()) return;
+    // Uploads the geometry and morph textures: a task of its own, before the first frame.
+    stage.draw();
+  }
+
+  /** Build the meshes over the head arrays and add them to the stage's scene. */
+  private attach(data: MochiHeadData): void {
+    const stage = this.stage!;
     const ramp = toonRamp();
     const skin = new MeshToonMaterial({ vertexColors: true, gradientMap: ramp });
     const sclera = new MeshToonMaterial({ color: MOCHI_COLORS.sclera, gradientMap: ramp });
     const iris = new MeshToonMaterial({ color: MOCHI_COLORS.iris, gradientMap: ramp });
     // The catch-light ignores lighting so it stays a crisp white dot.
     const highlight = new MeshToonMaterial({ color: 0xffffff, emissive: 0xffffff, gradientMap: ramp });
-    const headGeometry = buildMochiHeadGeometry();
+    const headGeometry = buildMochiHeadGeometry(data);
     const eyeGeometries = buildMochiEyeGeometries();
     this.disposables.push(ramp, skin, sclera, iris, highlight, headGeometry, eyeGeometries.sclera, eyeGeometries.iris, eyeGeometries.highlight);
 
@@ -86,7 +137,7 @@ class MochiCharacter implements Character {
       this.eyes.push(eye);
     }
     head.rotation.order = 'YXZ';
-    this.stage.scene.add(head);
+    stage.scene.add(head);
     this.head = head;
     this.face = face;
     const dict = face.morphTargetDictionary ?? {};
@@ -94,7 +145,6 @@ class MochiCharacter implements Character {
     this.blinkLeft = dict.eyeBlinkLeft ?? -1;
     this.blinkRight = dict.eyeBlinkRight ?? -1;
     this.jawIndex = dict.jawOpen ?? -1;
-    this.stage.draw();
   }
 
   render(rig: RigFrame): void {
@@ -171,6 +221,9 @@ class MochiCharacter implements Character {
   }
 
   dispose(): void {
+    this.generation++;
+    this.setupPending = false;
+    this.preparing = null;
     for (const d of this.disposables) d.dispose();
     this.disposables.length = 0;
     this.stage?.dispose();

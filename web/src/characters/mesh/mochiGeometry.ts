@@ -9,7 +9,7 @@
  * each part in the face plane and re-projecting onto the head so features slide over the skin
  * instead of cutting through it.
  */
-import { BufferGeometry, Float32BufferAttribute, Matrix3, Matrix4, SphereGeometry, Vector3 } from 'three';
+import { BufferAttribute, BufferGeometry, Float32BufferAttribute, Matrix3, Matrix4, Sphere, SphereGeometry, Vector3 } from 'three';
 
 /** Every morph target the head mesh carries, in influence-index order. */
 export const MOCHI_MORPH_TARGETS = [
@@ -461,72 +461,156 @@ function noseDelta(target: MochiMorphTarget, x: number): Delta | null {
   return [0, 0.025 * (1 + Math.max(-0.8, Math.min(0.8, (side * x) / 0.08))), 0];
 }
 
-/**
- * Build the head: a merged, indexed BufferGeometry with position/normal/color attributes and one
- * relative morph target per MOCHI_MORPH_TARGETS entry (attribute name = target name, so three's
- * Mesh.updateMorphTargets() fills morphTargetDictionary from it).
- */
-export function buildMochiHeadGeometry(): BufferGeometry {
-  const b = new Builder();
-  addHead(b);
-  addEars(b);
-  addNose(b);
-  addBlush(b);
-  addMouth(b);
-  addBrows(b);
-  addLids(b);
+/** The head's built arrays: computed once per page (see mochiHeadData) and never written after. */
+export interface MochiHeadData {
+  readonly position: Float32Array;
+  readonly normal: Float32Array;
+  readonly color: Float32Array;
+  readonly index: Uint16Array | Uint32Array;
+  /** One relative position delta array per MOCHI_MORPH_TARGETS entry, in that order. */
+  readonly morphs: readonly Float32Array[];
+  readonly sphereCenter: readonly [number, number, number];
+  readonly sphereRadius: number;
+}
 
-  const geometry = new BufferGeometry();
-  geometry.setAttribute('position', new Float32BufferAttribute(b.pos, 3));
-  geometry.setAttribute('normal', new Float32BufferAttribute(b.nrm, 3));
-  geometry.setAttribute('color', new Float32BufferAttribute(b.col, 3));
-  geometry.setIndex(b.idx);
-
-  const morphs: Float32BufferAttribute[] = [];
-  for (const target of MOCHI_MORPH_TARGETS) {
-    const d = new Float32Array(b.count * 3);
-    for (let i = 0; i < b.count; i++) {
-      const x = b.pos[3 * i];
-      const y = b.pos[3 * i + 1];
-      const z = b.pos[3 * i + 2];
-      const side = b.side[i] as 1 | -1 | 0;
-      let delta: Delta | null = null;
-      switch (b.part[i]) {
-        case Part.Head:
-          delta = headDelta(target, x, y, z, b.nrm[3 * i], b.nrm[3 * i + 1], b.nrm[3 * i + 2]);
-          break;
-        case Part.Mouth:
-          delta = mouthDelta(target, b.u[i], b.v[i], x, y, z);
-          break;
-        case Part.Blush:
-          delta = blushDelta(target, side, x, y, z, b.nrm[3 * i], b.nrm[3 * i + 1], b.nrm[3 * i + 2]);
-          break;
-        case Part.Brow:
-          delta = browDelta(target, side, b.u[i], x, y, z);
-          break;
-        case Part.UpperLid:
-        case Part.LowerLid:
-          delta = lidDelta(target, b.part[i], side as 1 | -1, b.u[i], b.v[i], x, y, z);
-          break;
-        case Part.Nose:
-          delta = noseDelta(target, x);
-          break;
-        case Part.Ear:
-          break;
-      }
-      if (delta) {
-        d[3 * i] = delta[0];
-        d[3 * i + 1] = delta[1];
-        d[3 * i + 2] = delta[2];
-      }
+/** The morph deltas of one target for every vertex the builder holds. */
+function morphDeltas(b: Builder, target: MochiMorphTarget): Float32Array {
+  const d = new Float32Array(b.count * 3);
+  for (let i = 0; i < b.count; i++) {
+    const x = b.pos[3 * i];
+    const y = b.pos[3 * i + 1];
+    const z = b.pos[3 * i + 2];
+    const side = b.side[i] as 1 | -1 | 0;
+    let delta: Delta | null = null;
+    switch (b.part[i]) {
+      case Part.Head:
+        delta = headDelta(target, x, y, z, b.nrm[3 * i], b.nrm[3 * i + 1], b.nrm[3 * i + 2]);
+        break;
+      case Part.Mouth:
+        delta = mouthDelta(target, b.u[i], b.v[i], x, y, z);
+        break;
+      case Part.Blush:
+        delta = blushDelta(target, side, x, y, z, b.nrm[3 * i], b.nrm[3 * i + 1], b.nrm[3 * i + 2]);
+        break;
+      case Part.Brow:
+        delta = browDelta(target, side, b.u[i], x, y, z);
+        break;
+      case Part.UpperLid:
+      case Part.LowerLid:
+        delta = lidDelta(target, b.part[i], side as 1 | -1, b.u[i], b.v[i], x, y, z);
+        break;
+      case Part.Nose:
+        delta = noseDelta(target, x);
+        break;
+      case Part.Ear:
+        break;
     }
-    const attr = new Float32BufferAttribute(d, 3);
-    attr.name = target;
-    morphs.push(attr);
+    if (delta) {
+      d[3 * i] = delta[0];
+      d[3 * i + 1] = delta[1];
+      d[3 * i + 2] = delta[2];
+    }
   }
-  geometry.morphAttributes.position = morphs;
+  return d;
+}
+
+/**
+ * The head build as steps (each `yield` is a point where the caller may hand the thread back):
+ * one per part and one per morph target, a few ms each.
+ */
+function* headDataSteps(): Generator<void, MochiHeadData, void> {
+  const b = new Builder();
+  for (const add of [addHead, addEars, addNose, addBlush, addMouth, addBrows, addLids]) {
+    add(b);
+    yield;
+  }
+  const morphs: Float32Array[] = [];
+  for (const target of MOCHI_MORPH_TARGETS) {
+    morphs.push(morphDeltas(b, target));
+    yield;
+  }
+  const data = {
+    position: new Float32Array(b.pos),
+    normal: new Float32Array(b.nrm),
+    color: new Float32Array(b.col),
+    // The type three's setIndex(number[]) would pick.
+    index: b.count > 65535 ? new Uint32Array(b.idx) : new Uint16Array(b.idx),
+    morphs,
+    sphereCenter: [0, 0, 0] as [number, number, number],
+    sphereRadius: -1,
+  };
+  // Once, as three computes it (the morph targets widen it), instead of on every mount.
+  const probe = buildMochiHeadGeometry(data);
+  probe.boundingSphere = null;
+  probe.computeBoundingSphere();
+  const { center, radius } = probe.boundingSphere!;
+  data.sphereCenter = [center.x, center.y, center.z];
+  data.sphereRadius = radius;
+  return data;
+}
+
+let headData: MochiHeadData | null = null;
+let headDataPending: Promise<MochiHeadData> | null = null;
+
+/** The head's arrays, built on first use (about 30-100 ms in one go) and cached for the page's life. */
+export function mochiHeadData(): MochiHeadData {
+  if (headData) return headData;
+  const steps = headDataSteps();
+  let r = steps.next();
+  while (!r.done) r = steps.next();
+  headData = r.value;
+  return headData;
+}
+
+/**
+ * Build the head's arrays like mochiHeadData, handing the thread back through `pause` whenever a
+ * run of steps has taken `budgetMs`, so a page that must stay responsive (an export) never blocks
+ * for the whole build. Concurrent callers share one build.
+ */
+export function prepareMochiHeadData(pause: () => Promise<void>, budgetMs = 20): Promise<MochiHeadData> {
+  if (headData) return Promise.resolve(headData);
+  headDataPending ??= (async () => {
+    try {
+      const steps = headDataSteps();
+      let sliceStart = performance.now();
+      for (let r = steps.next(); ; r = steps.next()) {
+        if (r.done) {
+          // A synchronous mochiHeadData() in between may have won the race: keep one copy.
+          headData ??= r.value;
+          return headData;
+        }
+        if (performance.now() - sliceStart >= budgetMs) {
+          await pause();
+          if (headData) return headData;
+          sliceStart = performance.now();
+        }
+      }
+    } finally {
+      headDataPending = null;
+    }
+  })();
+  return headDataPending;
+}
+
+/**
+ * A fresh head geometry over `data` (default: the cached build): a merged, indexed BufferGeometry
+ * with position/normal/color attributes and one relative morph target per MOCHI_MORPH_TARGETS entry
+ * (attribute name = target name, so three's Mesh.updateMorphTargets() fills morphTargetDictionary
+ * from it). Every call copies the arrays, so each geometry owns (and disposes) its own buffers.
+ */
+export function buildMochiHeadGeometry(data: MochiHeadData = mochiHeadData()): BufferGeometry {
+  const geometry = new BufferGeometry();
+  geometry.setAttribute('position', new Float32BufferAttribute(data.position, 3));
+  geometry.setAttribute('normal', new Float32BufferAttribute(data.normal, 3));
+  geometry.setAttribute('color', new Float32BufferAttribute(data.color, 3));
+  geometry.setIndex(new BufferAttribute(data.index.slice(), 1));
+  geometry.morphAttributes.position = MOCHI_MORPH_TARGETS.map((target, i) => {
+    const attr = new Float32BufferAttribute(data.morphs[i], 3);
+    attr.name = target;
+    return attr;
+  });
   geometry.morphTargetsRelative = true;
-  geometry.computeBoundingSphere();
+  geometry.boundingSphere = new Sphere(new Vector3(...data.sphereCenter), data.sphereRadius);
   return geometry;
 }
 
