@@ -7,7 +7,9 @@ import fs from 'node:fs';
 import path from 'node:path';
 // The analyze command's own implementation, not a copy.
 import { analyze } from '../scripts/lib/analyze.mjs';
-import { PERFORMANCE } from './helpers';
+import { PERFORMANCE, ROOT } from './helpers';
+import { execFileSync } from 'node:child_process';
+import { parseTake, serializeTake } from '../web/src/takes/validate';
 
 const manifest = () => JSON.parse(fs.readFileSync(path.join(PERFORMANCE, 'manifest.json'), 'utf8'));
 const readJsonl = (file: string) => fs.readFileSync(file, 'utf8').trim().split('\n').map((l) => JSON.parse(l));
@@ -54,4 +56,32 @@ test('analyze is reproducible and handles images and bad input', async ({}, test
   fs.writeFileSync(notVideo, 'this is not a video');
   await expect(analyze(notVideo, testInfo.outputPath('y.jsonl'))).rejects.toThrow(/no video stream/);
   expect(fs.existsSync(testInfo.outputPath('y.jsonl'))).toBe(false);
+});
+
+test('analyze --take writes the video as a take that both validators accept', async ({}, testInfo) => {
+  test.setTimeout(300_000);
+  const takePath = testInfo.outputPath('take.json');
+  const { frames } = await analyze(path.join(PERFORMANCE, 'performance.mp4'), null, { take: takePath, features: 'geometry', maxFrames: 60, character: 'cutout:robot' });
+  const text = fs.readFileSync(takePath, 'utf8');
+  const take = parseTake(text); // the browser's rules (web/src/takes/validate.ts)
+  expect(serializeTake(take)).toBe(text); // written in the canonical form
+  expect(frames).toBe(60);
+  expect(take.frames).toHaveLength(60);
+  expect(take.source).toMatchObject({ kind: 'file', label: 'performance.mp4' });
+  expect(take.source.widthPx).toBeGreaterThan(0);
+  expect(take.character).toEqual({ kind: 'cutout', id: 'robot' });
+  expect(take.fps).toBeCloseTo(30, 0);
+  expect(take.durationMs).toBeCloseTo(2000, -1);
+  // Geometric features are kept on the tracked frames, so the take can be re-decoded.
+  const tracked = take.frames.filter((f) => f.face && f.features?.eq5?.length === 10 && f.features?.blendshapes?.length === 52);
+  expect(tracked.length / take.frames.length).toBeGreaterThan(0.95);
+  expect(take.track.segments[take.track.segments.length - 1].endMs).toBe(take.durationMs);
+  // The Python reference accepts it too (the server's import runs the same check).
+  const said = execFileSync(path.join(ROOT, '.venv/bin/python'), ['-m', 'server.take_format', 'check', takePath], { cwd: ROOT, encoding: 'utf8' });
+  expect(said).toContain('valid take, 60 frames');
+
+  await expect(analyze(path.join(PERFORMANCE, 'performance.mp4'), null, { take: testInfo.outputPath('x.json'), maxFrames: 2, character: 'nobody' })).rejects.toThrow(
+    /unknown character "nobody"; choose one of cutout:fox/,
+  );
+  expect(fs.existsSync(testInfo.outputPath('x.json'))).toBe(false);
 });

@@ -49,21 +49,31 @@ const STALL_MS = 60_000;
 
 /**
  * Analyze `input` into `outPath` (JSONL). Options: maxFrames, fps (image sequences, default 30),
- * features ('off' | 'geometry' | 'all': the recogniser's feature blocks in each record),
- * onProgress(frames). Resolves with { frames, seconds }.
+ * features ('off' | 'geometry' | 'all': the recogniser's feature blocks in each record), cnn (true:
+ * add the `cnn` block, face-api's embedding of every frame, and its canonical answer; needs features),
+ * onProgress(frames), take (a path: also write the take JSON, web/src/takes/format.ts; outPath may
+ * then be null), character ('fox', 'cutout:robot', 'mesh:mochi'…: the take's character; default the
+ * first cutout). Resolves with { frames, seconds }.
  */
-export async function analyze(input, outPath, { maxFrames = Infinity, fps = 30, features = 'off', onProgress = () => {} } = {}) {
+export async function analyze(input, outPath, { maxFrames = Infinity, fps = 30, features = 'off', cnn = false, onProgress = () => {}, take = null, character = null } = {}) {
+  if (!outPath && !take) throw new Error('nothing to write: give an output file for the records, a take file, or both');
   if (!FEATURE_MODES.includes(features)) throw new Error(`features must be one of ${FEATURE_MODES.join(', ')}, not ${features}`);
+  if (cnn && features === 'off') throw new Error('cnn needs features (geometry or all): the cnn block is one of the feature blocks');
   const desc = describeInput(input);
   const ffmpeg = ffmpegPath();
   const frames = frameStream(desc, { fps, ffmpeg });
-  fs.mkdirSync(path.dirname(path.resolve(outPath)), { recursive: true });
-  const tmp = `${outPath}.partial`;
-  const out = fs.createWriteStream(tmp);
+  const tmp = outPath ? `${outPath}.partial` : null;
+  if (outPath) fs.mkdirSync(path.dirname(path.resolve(outPath)), { recursive: true });
+  const out = tmp ? fs.createWriteStream(tmp) : null;
+  const takeTmp = take ? `${take}.partial` : null;
+  if (take) fs.mkdirSync(path.dirname(path.resolve(take)), { recursive: true });
+  let takeWritten = false;
   let written = 0;
   let sent = 0;
   let finish;
   const finished = new Promise((resolve, reject) => (finish = { resolve, reject }));
+  // A failure reported while the page is still loading must wait for `await finished`, not crash the process.
+  finished.catch(() => {});
   const server = await startStaticServer({
     'GET /__batch/next': async (_req, res) => {
       const next = sent < maxFrames ? await frames.next() : { done: true };
@@ -84,10 +94,17 @@ export async function analyze(input, outPath, { maxFrames = Infinity, fps = 30, 
       res.end(f.data);
     },
     'POST /__batch/result': async (req, res) => {
-      out.write(`${(await readBody(req)).toString('utf8')}\n`);
+      const record = (await readBody(req)).toString('utf8');
+      if (out) out.write(`${record}\n`);
       written++;
       lastProgress = Date.now();
       onProgress(written);
+      res.writeHead(204);
+      res.end();
+    },
+    'POST /__batch/take': async (req, res) => {
+      fs.writeFileSync(takeTmp, await readBody(req));
+      takeWritten = true;
       res.writeHead(204);
       res.end();
     },
@@ -117,16 +134,21 @@ export async function analyze(input, outPath, { maxFrames = Infinity, fps = 30, 
     page.on('console', (m) => {
       if (m.type() === 'error') process.stderr.write(`\n[page] ${m.text()}\n`);
     });
-    await page.goto(`${server.url}/batch.html?features=${features}`);
+    const takeQuery = take
+      ? `&take=1&name=${encodeURIComponent(path.basename(input))}${character ? `&character=${encodeURIComponent(character)}` : ''}${outPath ? '' : '&records=0'}`
+      : '';
+    await page.goto(`${server.url}/batch.html?features=${features}${cnn ? '&cnn=1' : ''}${takeQuery}`);
     await finished;
   } finally {
     clearInterval(stall);
     await frames.return(undefined);
     await browser.close();
     await server.close();
-    await new Promise((r) => out.end(r));
+    if (out) await new Promise((r) => out.end(r));
   }
   if (written === 0) throw new Error(`no frames could be read from ${input}`);
-  fs.renameSync(tmp, outPath);
+  if (take && !takeWritten) throw new Error('the browser page finished without sending the take');
+  if (tmp) fs.renameSync(tmp, outPath);
+  if (takeTmp) fs.renameSync(takeTmp, take);
   return { frames: written, seconds: (Date.now() - t0) / 1000 };
 }

@@ -15,6 +15,8 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 MAX_LISTED_ERRORS = 5
 IMPORT_PATH_SUFFIX = "/sets/import"
+# Whole-file imports get the larger import limit (a long take is hundreds of megabytes).
+LARGE_BODY_PATH_SUFFIXES = (IMPORT_PATH_SUFFIX, "/takes/import")
 
 
 def _where(loc: tuple) -> str:
@@ -92,7 +94,7 @@ class BodyLimitMiddleware:
             await self.app(scope, receive, send)
             return
         settings = scope["state"]["settings"]
-        if scope["path"].endswith(IMPORT_PATH_SUFFIX):
+        if scope["path"].endswith(LARGE_BODY_PATH_SUFFIXES):
             limit, setting = settings.max_import_bytes, "max_import_bytes / MIMIC_MAX_IMPORT_BYTES"
         else:
             limit, setting = settings.max_upload_bytes, "max_upload_bytes / MIMIC_MAX_UPLOAD_BYTES"

@@ -1,0 +1,147 @@
+/**
+ * Re-decode: run a take's frames through a (newer) trained model — the same document the live
+ * session loads, tuning applied — and get a new expression track with per-frame posteriors. The
+ * take itself is not changed: the caller keeps the old track until the user accepts the new one.
+ *
+ * Each frame's stored geometric feature blocks are used as they are; a frame recorded without them
+ * but with landmarks (and blendshapes, when the model reads them) gets them recomputed with the
+ * features module. Appearance blocks (HoG / LBP) are not kept in takes, so a model that reads them
+ * cannot be re-decoded without the video. Works in chunks, yielding to the event loop every ~30 ms.
+ */
+import { extractFeatures, normalizeFace, type BlockName, type FeatureBlocks, type NormalizedPoint } from '../features';
+import { loadRecognizer, recognitionStep, type LoadedRecognizer } from '../inference/recognition';
+import type { ExpressionTrack, Take, TakeFrame } from './format';
+import { roundTake } from './builder';
+import { trackFromLabels } from './track';
+
+/** Work done between two yields to the event loop, ms. */
+export const REDECODE_SLICE_MS = 30;
+
+/** Re-decoding is impossible with this model or take; the message says why and what to do. */
+export class RedecodeError extends Error {
+  constructor(message: string) {
+    super(message);
+    this.name = 'RedecodeError';
+  }
+}
+
+export interface RedecodeOptions {
+  /** Server id of the model, written into the track (null when unknown). */
+  readonly modelId?: number | null;
+  /** Called after each slice and at the end with frames done and total. */
+  readonly onProgress?: (done: number, total: number) => void;
+  /** Abort to stop between slices (the promise rejects with a RedecodeError). */
+  readonly signal?: AbortSignal;
+  /** Work per slice, ms (default REDECODE_SLICE_MS). */
+  readonly sliceMs?: number;
+}
+
+export interface RedecodeResult {
+  /** The new track: origin 'redecoded', the model's labels. */
+  readonly track: ExpressionTrack;
+  /** Per frame, the HMM posterior in `track.labels` order (rounded as takes store it), or null without a face. */
+  readonly posteriors: readonly (readonly number[] | null)[];
+  /** Per frame, the model's label, or null when the frame had nothing to decide on. */
+  readonly frameLabels: readonly (string | null)[];
+  /** Frames whose features were recomputed from their landmarks. */
+  readonly recomputedFrames: number;
+  /** Frames with a face but neither stored features nor what is needed to compute them. */
+  readonly skippedFrames: number;
+}
+
+const NEUTRAL = 'neutral';
+const GEOMETRY_BLOCKS: readonly BlockName[] = ['eq5', 'mesh', 'blendshapes'];
+
+const macrotask = () => new Promise<void>((resolve) => setTimeout(resolve, 0));
+
+/** The model, loaded, or a RedecodeError saying why it cannot re-decode a take. */
+export function recognizerForTakes(modelDocument: unknown): LoadedRecognizer {
+  let r: LoadedRecognizer;
+  try {
+    r = loadRecognizer(modelDocument);
+  } catch (err) {
+    throw new RedecodeError(`the trained model cannot be loaded: ${err instanceof Error ? err.message : String(err)}`);
+  }
+  const appearance = r.blocks.filter((b) => !GEOMETRY_BLOCKS.includes(b));
+  if (appearance.length) {
+    throw new RedecodeError(
+      `this model reads appearance features (${appearance.join(', ')}), which a take does not keep: re-decoding it needs the ` +
+        `take's video. Analyse the video again, or train the set with geometric features only (${GEOMETRY_BLOCKS.join(', ')}).`,
+    );
+  }
+  return r;
+}
+
+/** The blocks the model reads for one frame: stored, recomputed from landmarks, or null. */
+function frameBlocks(frame: TakeFrame, blocks: readonly BlockName[], widthPx: number, heightPx: number): { blocks: FeatureBlocks; recomputed: boolean } | null {
+  if (!frame.face) return null;
+  const stored = frame.features;
+  if (stored && blocks.every((b) => stored[b] !== undefined)) {
+    const out: Record<string, Float64Array> = {};
+    for (const b of blocks) out[b] = Float64Array.from(stored[b]);
+    return { blocks: out as unknown as FeatureBlocks, recomputed: false };
+  }
+  if (!frame.landmarks || (blocks.includes('blendshapes') && !frame.blendshapes)) return null;
+  const points: NormalizedPoint[] = [];
+  const lm = frame.landmarks;
+  for (let i = 0; i + 2 < lm.length; i += 3) points.push({ x: lm[i], y: lm[i + 1], z: lm[i + 2] });
+  const face = normalizeFace(points, widthPx, heightPx);
+  if (!face.ok) return null;
+  const f = extractFeatures(face, blocks.includes('blendshapes') ? frame.blendshapes : null, null);
+  return f.ok ? { blocks: f.blocks, recomputed: true } : null;
+}
+
+/**
+ * Re-recognise `take` with `modelDocument` (a trained expression model JSON). Rejects with a
+ * RedecodeError when the model cannot run on a take or the take has nothing to decode.
+ */
+export async function redecodeTake(take: Take, modelDocument: unknown, options: RedecodeOptions = {}): Promise<RedecodeResult> {
+  let r = recognizerForTakes(modelDocument);
+  const labels = r.model.labels;
+  const frames = take.frames;
+  if (frames.length === 0) throw new RedecodeError('the take has no frames: there is nothing to re-decode');
+  const { widthPx, heightPx } = take.source;
+  const sliceMs = options.sliceMs ?? REDECODE_SLICE_MS;
+  const fallback = labels.includes(NEUTRAL) ? NEUTRAL : labels[0];
+  const posteriors: (number[] | null)[] = [];
+  const frameLabels: (string | null)[] = [];
+  let recomputed = 0;
+  let skipped = 0;
+  let decided = 0;
+  let sliceStart = performance.now();
+  for (let i = 0; i < frames.length; i++) {
+    const input = frameBlocks(frames[i], r.blocks, widthPx, heightPx);
+    if (frames[i].face && !input) skipped++;
+    if (input?.recomputed) recomputed++;
+    let result;
+    try {
+      [r, result] = recognitionStep(r, input ? input.blocks : null);
+    } catch (err) {
+      throw new RedecodeError(`frame ${i}: ${err instanceof Error ? err.message : String(err)} — this model does not fit this take`);
+    }
+    if (result) decided++;
+    posteriors.push(result ? Array.from(result.posterior, roundTake) : null);
+    frameLabels.push(result ? result.label : null);
+    if (performance.now() - sliceStart > sliceMs) {
+      options.onProgress?.(i + 1, frames.length);
+      await macrotask();
+      if (options.signal?.aborted) throw new RedecodeError('re-decoding was cancelled; the take keeps its track');
+      sliceStart = performance.now();
+    }
+  }
+  if (decided === 0) {
+    throw new RedecodeError(
+      'no frame of this take could be decoded: it holds no face with features or landmarks' +
+        (widthPx > 0 && heightPx > 0 ? '' : ' (its source size is unknown, so landmarks cannot be used)'),
+    );
+  }
+  options.onProgress?.(frames.length, frames.length);
+  // Frames without a decision count as neutral, as they do while recording.
+  const track = trackFromLabels(
+    frames.map((f) => f.tMs),
+    frameLabels.map((l) => l ?? fallback),
+    take.durationMs,
+    { labels, origin: 'redecoded', modelId: options.modelId ?? null },
+  );
+  return { track, posteriors, frameLabels, recomputedFrames: recomputed, skippedFrames: skipped };
+}
