@@ -13,7 +13,8 @@ import { BASE_FLAGS, CHROMIUM } from '../scripts/lib/chromium.mjs';
 const ROOT = path.resolve(import.meta.dirname, '..');
 export const PORT = Number(process.env.MIMIC_E2E_PORT ?? 8765);
 const FIXTURE = path.join(ROOT, '.cache', 'fixtures', 'performance', 'performance.y4m');
-const dataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'mimic-e2e-data-'));
+// Exported through the environment so specs (run in worker processes that load this file again) see the same folder.
+const dataDir = process.env.MIMIC_E2E_DATA_DIR ?? (process.env.MIMIC_E2E_DATA_DIR = fs.mkdtempSync(path.join(os.tmpdir(), 'mimic-e2e-data-')));
 
 
 const chromium = (extra: string[]) => ({
@@ -45,6 +46,18 @@ export default defineConfig({
     {
       name: 'expressions',
       testMatch: /expressions\.spec\.ts/,
+      use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
+    },
+    // Takes: recorded from the fake camera, edited, exported, imported.
+    {
+      name: 'takes',
+      testMatch: /takes\.spec\.ts/,
+      use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
+    },
+    // The semantic face (seed 003): mesh character, identity panel, demos and face-data recording from the fake camera.
+    {
+      name: 'face-model',
+      testMatch: /face-model\.spec\.ts/,
       use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
     },
     { name: 'files', testMatch: /files\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },

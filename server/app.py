@@ -14,6 +14,7 @@ from server.api import create_api
 from server.headers import SecurityHeadersMiddleware
 from server.logs import RequestLogMiddleware, log_event
 from server.settings import Settings
+from server.face_data import sweep_face_data
 from server.storage import sweep_leftovers
 from server.training import JobRunner
 from server.web import WebApp
@@ -36,6 +37,7 @@ def create_app(settings: Settings) -> FastAPI:
         with closing(db.connect(settings.db_path)) as conn:
             interrupted = JobRunner.fail_interrupted(conn)
             swept = sweep_leftovers(settings.data_dir, conn)
+            swept_face = sweep_face_data(settings.data_dir, conn)
         jobs = JobRunner(settings.data_dir, settings.db_path, settings.training_function, settings.training_workers)
         log_event(
             log,
@@ -46,7 +48,7 @@ def create_app(settings: Settings) -> FastAPI:
             web_built=(settings.web_dist / "index.html").is_file(),
             settings=settings.model_dump(mode="json"),
             interrupted_jobs=interrupted,
-            swept_files=len(swept),
+            swept_files=len(swept) + len(swept_face),
         )
         try:
             # Lifespan state is copied into every request's scope, the mounted /api app included.

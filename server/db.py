@@ -104,6 +104,55 @@ MIGRATIONS: tuple[Migration, ...] = (
             "CREATE INDEX training_jobs_set ON training_jobs (set_id)",
         ),
     ),
+    Migration(
+        3,
+        "takes: recorded performances (rows here, header + frames under data_dir/takes/<id>/)",
+        (
+            "CREATE TABLE takes ("
+            " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+            " name TEXT NOT NULL,"
+            " status TEXT NOT NULL CHECK (status IN ('recording', 'ready', 'recovered')),"
+            " source_kind TEXT NOT NULL,"
+            " character_kind TEXT NOT NULL, character_id TEXT NOT NULL,"
+            " frame_count INTEGER NOT NULL DEFAULT 0,"
+            " last_t_ms REAL,"
+            # Committed length of frames.ndjson: bytes past it are an unacknowledged (torn) write.
+            " frames_bytes INTEGER NOT NULL DEFAULT 0,"
+            " duration_ms REAL NOT NULL DEFAULT 0,"
+            " fps REAL NOT NULL DEFAULT 0,"
+            " track_origin TEXT,"
+            " video_mime TEXT, video_bytes INTEGER,"
+            " created_at TEXT NOT NULL, updated_at TEXT NOT NULL) STRICT",
+        ),
+    ),
+    Migration(
+        4,
+        "face data: performers, capture sessions",
+        (
+            # A performer's consent is stored with the exact words they agreed to (server/face_data.py).
+            "CREATE TABLE face_performers ("
+            " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+            " name TEXT NOT NULL,"
+            " consent_text TEXT NOT NULL,"
+            " consent_at TEXT NOT NULL) STRICT",
+            # One capture session = one identity of the face-model dataset.
+            "CREATE TABLE face_sessions ("
+            " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+            " performer_id INTEGER NOT NULL REFERENCES face_performers (id) ON DELETE CASCADE,"
+            " created_at TEXT NOT NULL) STRICT",
+            "CREATE INDEX face_sessions_performer ON face_sessions (performer_id)",
+            # One row per upload: a file of float32 frames under face_data/<session id>/.
+            "CREATE TABLE face_chunks ("
+            " id INTEGER PRIMARY KEY AUTOINCREMENT,"
+            " session_id INTEGER NOT NULL REFERENCES face_sessions (id) ON DELETE CASCADE,"
+            " expression TEXT NOT NULL,"
+            " file TEXT NOT NULL UNIQUE,"  # relative to data_dir
+            " frame_count INTEGER NOT NULL,"
+            " sha256 TEXT NOT NULL,"
+            " created_at TEXT NOT NULL) STRICT",
+            "CREATE INDEX face_chunks_session ON face_chunks (session_id, expression)",
+        ),
+    ),
 )
 
 SCHEMA_VERSION = MIGRATIONS[-1].version

@@ -189,6 +189,30 @@ export function ensureCanonicalModels() {
   }
 }
 
+/**
+ * The semantic face model (models/face, written by `python -m training.vae.ship`): every file is
+ * checked against models/face/SHA256SUMS, then copied to public/models/face/. A missing folder is
+ * not an error (the app runs without the face model); a file that does not match is.
+ */
+export function ensureSemanticFaceModel() {
+  const src = path.join(ROOT, 'models', 'face');
+  const sums = path.join(src, 'SHA256SUMS');
+  if (!fs.existsSync(sums)) return;
+  const dst = path.join(ROOT, 'public', 'models', 'face');
+  fs.mkdirSync(dst, { recursive: true });
+  for (const line of fs.readFileSync(sums, 'utf8').split('\n').filter((l) => l.trim())) {
+    const m = /^([0-9a-f]{64}) {2}([\w.-]+)$/.exec(line.trim());
+    if (!m) throw new Error(`${sums}: unreadable line ${JSON.stringify(line)}; regenerate with python -m training.vae.ship`);
+    const [, want, name] = m;
+    const file = path.join(src, name);
+    if (!fs.existsSync(file)) throw new Error(`${file} is missing; SHA256SUMS lists it: regenerate with python -m training.vae.ship`);
+    const actual = sha256File(file);
+    if (actual !== want) throw new Error(`${file} has sha256 ${actual}, SHA256SUMS says ${want}: regenerate with python -m training.vae.ship`);
+    const out = path.join(dst, name);
+    if (!fs.existsSync(out) || sha256File(out) !== want) fs.copyFileSync(file, out);
+  }
+}
+
 /** Production build of the web app, redone only when its inputs change. */
 export function ensureWebBuild() {
   const hash = hashInputs(['web', 'public', 'package-lock.json']);
@@ -204,6 +228,7 @@ export function setupApp({ profile = 'app' } = {}) {
   ensureVenv(profile);
   ensureLandmarkerBundle();
   ensureCanonicalModels();
+  ensureSemanticFaceModel();
   ensureWasm();
   ensureWebBuild();
 }

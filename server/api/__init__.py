@@ -15,6 +15,9 @@ from starlette.types import Receive, Scope, Send
 
 from server import __version__
 from server.api import expressions, health, training
+from server.api import face_data
+from server.api import canonical_models
+from server.api import takes
 from server.api.errors import BodyLimitMiddleware, http_error_handler, validation_error_handler
 
 
@@ -39,6 +42,9 @@ def create_api() -> FastAPI:
     api.include_router(health.router)
     api.include_router(expressions.router)
     api.include_router(training.router)
+    api.include_router(face_data.router)
+    api.include_router(canonical_models.router)
+    api.include_router(takes.router)
     api.add_exception_handler(RequestValidationError, validation_error_handler)
     api.add_exception_handler(StarletteHTTPException, http_error_handler)
     api.add_middleware(BodyLimitMiddleware)

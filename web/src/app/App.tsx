@@ -14,6 +14,10 @@ import { BlendshapePanel, type BlendshapePanelHandle } from '../ui/BlendshapePan
 import { CharacterView } from '../ui/CharacterView';
 import { SettingsPanel } from '../ui/SettingsPanel';
 import { StatsPanel } from '../ui/StatsPanel';
+import { IdentityPanel } from '../ui/IdentityPanel';
+import { FaceModelDemos } from '../ui/FaceModelDemos';
+import { FaceDataPanel } from '../ui/FaceDataPanel';
+import { TakesPanel } from '../ui/takes/TakesPanel';
 import { pageStatus } from '../ui/status';
 import { loadSettings, parseResolution, saveSettings, type Settings } from '../state/settings';
 import { LiveSession, type SessionSnapshot } from './liveSession';
@@ -34,6 +38,8 @@ export function App() {
   const [notice, setNotice] = useState<string | null>(null);
   const [dragging, setDragging] = useState(false);
   const [cutoutSlots, setCutoutSlots] = useState<readonly SwapSlotInfo[] | null>(null);
+  // The semantic face's panels mount when opened: the model (onnxruntime in a worker) loads only when wanted.
+  const [faceOpen, setFaceOpen] = useState({ identity: false, demos: false, data: false });
   const session = useMemo(() => new LiveSession(), []);
   const preview = useRef<HTMLDivElement>(null);
   const overlay = useRef<HTMLCanvasElement>(null);
@@ -277,6 +283,7 @@ export function App() {
             onCharacter={onMesh}
           />
         </div>
+        <TakesPanel session={session} cutoutId={settings.cutoutId} meshId={settings.meshId} />
       </main>
 
       <aside className="side">
@@ -288,8 +295,11 @@ export function App() {
           <summary>Canonical expressions</summary>
           <CanonicalPanel
             ref={canonicalPanel}
+            model={snapshot?.canonicalModel ?? null}
             status={
-              settings.canonicalModel === 'off'
+              snapshot?.canonicalNote
+                ? snapshot.canonicalNote
+                : settings.canonicalModel === 'off'
                 ? 'Off (Settings → Tracking).'
                 : snapshot?.canonicalPaused
                   ? 'Paused while a custom expression set drives the cutout.'
@@ -298,6 +308,18 @@ export function App() {
                   : null
             }
           />
+        </details>
+        <details data-testid="identity-details" onToggle={(e) => { const open = e.currentTarget.open; setFaceOpen((f) => ({ ...f, identity: open })); }}>
+          <summary>Semantic face: identity</summary>
+          {faceOpen.identity && <IdentityPanel />}
+        </details>
+        <details data-testid="demos-details" onToggle={(e) => { const open = e.currentTarget.open; setFaceOpen((f) => ({ ...f, demos: open })); }}>
+          <summary>Semantic face vs linear blendshapes</summary>
+          {faceOpen.demos && <FaceModelDemos />}
+        </details>
+        <details data-testid="face-data-details" onToggle={(e) => { const open = e.currentTarget.open; setFaceOpen((f) => ({ ...f, data: open })); }}>
+          <summary>Record face data</summary>
+          {faceOpen.data && <FaceDataPanel session={session} />}
         </details>
         <StatsPanel snapshot={snapshot} />
         <SettingsPanel settings={settings} onChange={setSettings} />

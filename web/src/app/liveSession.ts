@@ -12,9 +12,28 @@ import type { FeatureMode, FrameResult, PipelineMode } from '../inference/frameR
 import type { FaceSelection, TrackerConfig } from '../inference/protocol';
 import { StageStats, type StageSummary } from '../inference/stageStats';
 import { TrackerClient, type TrackerStatus } from '../inference/trackerClient';
-import { CANONICAL_MODEL, MEDIAPIPE_WASM_BASE, MODELS, ORT_WASM_BASE } from '../models/manifest';
+import { CANONICAL_MODEL, CANONICAL_MODELS, MEDIAPIPE_WASM_BASE, MODELS, ORT_WASM_BASE } from '../models/manifest';
+import { api } from '../api/client';
+import { resolveCanonical } from '../canonical/choice';
+import { givesCnnFeatures, type CanonicalModelInfo } from '../canonical/modelInfo';
+import { parseFeatureSchema } from '../inference/recognition';
 import { drawOverlay, uniqueEdges, type OverlayOptions } from '../ui/overlay';
 import type { Settings } from '../state/settings';
+import type { RigFrame } from '../characters/types';
+
+/** Where the characters' pose comes from while a take plays (web/src/takes/player.ts). */
+export interface PlaybackDriver {
+  /** The frame to show at this animation time, or null to hold the last one. */
+  frame(nowMs: number): { readonly rig: RigFrame; readonly label: string; readonly canonical: boolean } | null;
+}
+
+/** The custom-expression model the session runs, as takes record it. */
+export interface ActiveModel {
+  readonly doc: unknown;
+  readonly setId: number | null;
+  readonly modelId: number | null;
+  readonly setName: string | null;
+}
 
 export interface SessionSnapshot {
   readonly tracker: TrackerStatus;
@@ -34,6 +53,10 @@ export interface SessionSnapshot {
   readonly canonical: { readonly ok: boolean; readonly message: string } | null;
   /** The canonical network is paused because a custom set is active. */
   readonly canonicalPaused: boolean;
+  /** Why a network other than the chosen one runs (the active set reads CNN features), or null. */
+  readonly canonicalNote: string | null;
+  /** The id of the canonical network wired now ('face-expression', 'fer', a user model's), or null. */
+  readonly canonicalModel: string | null;
 }
 
 export function rigSettingsFrom(s: Settings): RigSettings {
@@ -45,6 +68,22 @@ export function rigSettingsFrom(s: Settings): RigSettings {
   };
 }
 
+/** The built-in network a choice names (user models are resolved by LiveSession through the server). */
+function builtInCanonical(s: Settings): CanonicalModelInfo | null {
+  return s.canonicalModel === 'face-expression' || s.canonicalModel === 'fer' ? CANONICAL_MODELS[s.canonicalModel] : null;
+}
+
+/** Whether a model document's feature schema reads the `cnn` block. */
+export function modelReadsCnn(doc: unknown): boolean {
+  const schema = doc && typeof doc === 'object' ? (doc as { featureSchema?: unknown }).featureSchema : undefined;
+  if (typeof schema !== 'string' && typeof schema !== 'number') return false;
+  try {
+    return parseFeatureSchema(schema).includes('cnn');
+  } catch {
+    return false; // the worker refuses the model with the reason
+  }
+}
+
 export function trackerConfigFrom(s: Settings, features: FeatureMode = 'off'): TrackerConfig {
   return {
     modelUrl: MODELS.faceLandmarker.url,
@@ -54,7 +93,7 @@ export function trackerConfigFrom(s: Settings, features: FeatureMode = 'off'): T
     faceSelection: s.faceSelection as FaceSelection,
     rig: rigSettingsFrom(s),
     features,
-    canonical: s.canonicalModel === 'off' ? null : { ...CANONICAL_MODEL, labels: [...CANONICAL_MODEL.labels] },
+    canonical: builtInCanonical(s),
     ortWasmBaseUrl: ORT_WASM_BASE,
   };
 }
@@ -83,6 +122,14 @@ export class LiveSession {
   private lastFrameError: { message: string; atMs: number } | null = null;
   private canonicalRestLabel: string | null = null;
   private blendCanonical = false;
+  /** The active model reads the `cnn` block: face-api's network runs, unpaused, whatever the setting. */
+  private readsCnn = false;
+  private canonicalNote: string | null = null;
+  private canonicalError: string | null = null;
+  private canonicalSeq = 0;
+  private resultListeners = new Set<(r: FrameResult) => void>();
+  private playback: PlaybackDriver | null = null;
+  private model: ActiveModel | null = null;
   /** Called with each processed result after rendering (blendshape panel, tests). */
   onFrame: (r: FrameResult) => void = () => {};
   onSnapshot: (s: SessionSnapshot) => void = () => {};
@@ -95,6 +142,7 @@ export class LiveSession {
       for (const k of ['captureMs', 'queueMs', 'landmarksMs', 'poseMs', 'rigMs', 'featuresMs', 'classifyMs', 'canonicalCropMs', 'canonicalMs', 'workerMs'] as const) {
         this.stats.record(k.replace(/Ms$/, ''), r.timings[k]);
       }
+      for (const l of this.resultListeners) l(r);
       if (r.faceCount > 0) {
         this.lastFaceMs = performance.now();
         if (this.firstFrameMs === null) this.firstFrameMs = performance.now();
@@ -119,8 +167,12 @@ export class LiveSession {
 
   async init(settings: Settings): Promise<number> {
     this.tracker.canonicalStatus = null;
+    this.lastSettings = settings;
     this.mode = settings.trackingOnly ? 'landmarksOnly' : 'full';
-    return this.tracker.init(trackerConfigFrom(settings, this.featureMode));
+    // The canonical network is wired by applyCanonical (a user model is listed by the server first).
+    const ready = this.tracker.init({ ...trackerConfigFrom(settings, this.featureMode), canonical: null });
+    void this.applyCanonical(settings);
+    return ready;
   }
 
   applySettings(settings: Settings) {
@@ -137,11 +189,33 @@ export class LiveSession {
     if (this.lastSettings) this.applySettings(this.lastSettings);
   }
 
-  /** Switch the canonical network on or off (its own worker; the landmarker keeps running). */
+  /** The settings last applied (null before the first). */
+  get settings(): Settings | null {
+    return this.lastSettings;
+  }
+
+  /** Switch the canonical network (its own worker; the landmarker keeps running). */
   setCanonical(settings: Settings) {
-    const c = trackerConfigFrom(settings);
     this.canonicalRestLabel = null;
-    this.tracker.setCanonical(c.canonical, c.ortWasmBaseUrl);
+    void this.applyCanonical(settings);
+  }
+
+  /**
+   * Wire the network the settings choose, or face-api's while the active set reads its embedding
+   * (the `cnn` block). A user model the server cannot offer leaves none running, with the reason.
+   */
+  private async applyCanonical(settings: Settings) {
+    const seq = ++this.canonicalSeq;
+    const resolved = await resolveCanonical(settings.canonicalModel, CANONICAL_MODELS, api.listCanonicalModels);
+    if (seq !== this.canonicalSeq) return; // a newer choice won
+    let info = resolved.info;
+    this.canonicalNote = null;
+    if (this.readsCnn && !givesCnnFeatures(info)) {
+      info = CANONICAL_MODEL;
+      this.canonicalNote = "The active set reads CNN features, so face-api's network runs while it is active.";
+    }
+    this.canonicalError = info === resolved.info ? resolved.error : null;
+    if ((info?.id ?? null) !== this.tracker.canonicalModelId) this.tracker.setCanonical(info, ORT_WASM_BASE);
     this.snapshot(true);
   }
 
@@ -161,19 +235,56 @@ export class LiveSession {
   }
 
   /** Run a trained expression model (its JSON document) on every frame, or none. */
-  async setModel(doc: unknown | null, options: { blendCanonical?: boolean } = {}): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
+  async setModel(
+    doc: unknown | null,
+    options: { blendCanonical?: boolean; setId?: number; modelId?: number; setName?: string } = {},
+  ): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
     this.swapTracker = { label: null };
     const r = await this.tracker.setModel(doc);
+    this.model = doc !== null && r.ok
+      ? { doc, setId: options.setId ?? null, modelId: options.modelId ?? null, setName: options.setName ?? null }
+      : null;
     // While a custom set drives the cutout, the canonical network pauses: its core goes back to
     // the landmarker (the custom recogniser's throughput bar), and the panel says so — except for
     // a calibration set ("Teach Mimic your face"), whose decisions blend with the network's.
+    // A set that reads the cnn block needs the network on every few frames: never paused.
     this.blendCanonical = doc !== null && r.ok && options.blendCanonical === true;
-    this.tracker.pauseCanonical(doc !== null && r.ok && !this.blendCanonical);
+    const readsCnn = doc !== null && r.ok && modelReadsCnn(doc);
+    this.tracker.pauseCanonical(doc !== null && r.ok && !this.blendCanonical && !readsCnn);
+    if (readsCnn !== this.readsCnn) {
+      this.readsCnn = readsCnn;
+      if (this.lastSettings) await this.applyCanonical(this.lastSettings);
+    }
     this.snapshot(true);
     return r;
   }
 
-  /** Hear every rendered frame (recording takes, the probability plot); returns the unsubscribe. */
+  /** The custom-expression model running now (takes record it; re-decoding uses it), or null. */
+  get activeModel(): ActiveModel | null {
+    return this.model;
+  }
+
+  /** Hear every result the worker produces, rendered or not (recording takes); returns the unsubscribe. */
+  addResultListener(listener: (r: FrameResult) => void): () => void {
+    this.resultListeners.add(listener);
+    return () => this.resultListeners.delete(listener);
+  }
+
+  /**
+   * Drive the characters from a take instead of the live face (null: back to live). Tracking and
+   * the overlay keep running live, so the performer can watch a take and rehearse over it.
+   */
+  setPlayback(driver: PlaybackDriver | null) {
+    this.playback = driver;
+    this.swapTracker = { label: null };
+    this.rendered = null;
+  }
+
+  get playbackActive(): boolean {
+    return this.playback !== null;
+  }
+
+  /** Hear every rendered frame (the probability plot); returns the unsubscribe. */
   addFrameListener(listener: (r: FrameResult) => void): () => void {
     this.frameListeners.add(listener);
     return () => this.frameListeners.delete(listener);
@@ -191,6 +302,10 @@ export class LiveSession {
     this.characters = characters;
     this.rendered = null;
     this.swapTracker = { label: null };
+  }
+
+  get expressionBindings(): ExpressionBindings {
+    return this.bindings;
   }
 
   /** Which artwork each recognised expression shows on the cutout (applied when the label changes). */
@@ -223,18 +338,22 @@ export class LiveSession {
 
   private loop(nowMs: number) {
     this.raf = requestAnimationFrame(this.loop);
+    if (this.playback) this.renderPlayback(nowMs);
     const r = this.latest;
     if (r && r !== this.rendered) {
       this.rendered = r;
+      const live = this.playback === null;
       // A trained custom set decides the artwork; without one, the canonical network's seven poses do.
-      if (r.recognition && this.blendCanonical && r.canonical) {
+      if (!live) {
+        // A take is playing: it owns the characters.
+      } else if (r.recognition && this.blendCanonical && r.canonical) {
         const rc = r.recognition;
         this.applyExpression(blendWithCanonical(rc.labels, rc.posterior, r.canonical.labels, r.canonical.posterior).label);
       } else if (r.recognition) this.applyExpression(r.recognition.label);
       else if (r.canonical) this.applyExpression(r.canonical.label === this.canonicalRestLabel ? 'neutral' : r.canonical.label, true);
       // Canonical off (or no face): the automatic rig has the artwork back.
       else this.applyExpression('neutral', true);
-      if (r.rig && this.mode === 'full') {
+      if (live && r.rig && this.mode === 'full') {
         for (const c of this.characters) {
           const t0 = performance.now();
           c.render(r.rig);
@@ -256,6 +375,13 @@ export class LiveSession {
       for (const l of this.frameListeners) l(r);
     }
     if (nowMs - this.lastSnapshotMs > 250) this.snapshot(false);
+  }
+
+  private renderPlayback(nowMs: number) {
+    const f = this.playback!.frame(nowMs);
+    if (!f) return;
+    this.applyExpression(f.label, f.canonical);
+    for (const c of this.characters) c.render(f.rig);
   }
 
   /** Swap the cutout's artwork when the smoothed expression label changes (seed 000 [0094]). */
@@ -284,8 +410,10 @@ export class LiveSession {
       fps: this.stats.fps(),
       stages: this.stats.summary(),
       firstFrameMs: this.firstFrameMs,
-      canonical: this.tracker.canonicalStatus,
+      canonical: this.canonicalError ? { ok: false, message: this.canonicalError } : this.tracker.canonicalStatus,
       canonicalPaused: this.tracker.canonicalPaused,
+      canonicalNote: this.canonicalNote,
+      canonicalModel: this.tracker.canonicalModelId,
       frameError: this.lastFrameError && now - this.lastFrameError.atMs < 2000 ? this.lastFrameError.message : null,
     });
   }

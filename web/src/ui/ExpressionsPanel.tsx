@@ -35,6 +35,9 @@ export const FEATURE_PRESETS = [
   { id: 'geometry', label: 'Geometry — eq. 5 + mesh + blendshapes (fast)', blocks: ['eq5', 'mesh', 'blendshapes'] },
   { id: 'eq5', label: 'Eq. 5 only (nine measurements)', blocks: ['eq5'] },
   { id: 'all', label: 'Geometry + appearance (HoG, LBP)', blocks: ['eq5', 'mesh', 'blendshapes', 'hog', 'lbp'] },
+  // The CNN feature sets: face-api's 256-value embedding (the canonical network keeps running for them).
+  { id: 'cnn', label: "CNN — face-api's embedding", blocks: ['cnn'] },
+  { id: 'geometry+cnn', label: 'Handcrafted (geometry) + CNN', blocks: ['eq5', 'mesh', 'blendshapes', 'cnn'] },
 ] as const;
 
 type Capture =
@@ -203,7 +206,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
   const blendCanonical = !!model && model.doc.labels.every((l) => canonicalName(l) !== null);
   useEffect(() => {
     plot.current?.clear();
-    session.setModel(tunedDoc, { blendCanonical }).then(
+    session.setModel(tunedDoc, { blendCanonical, setId: set?.id, modelId: model?.id, setName: set?.name }).then(
       (r) => setModelMessage(r.ok ? (tunedDoc ? r.message : null) : r.message),
       (err) => setModelMessage(String(err)),
     );
