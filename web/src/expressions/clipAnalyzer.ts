@@ -33,6 +33,31 @@ function seek(video: HTMLVideoElement, t: number): Promise<void> {
   });
 }
 
+const delay = (ms: number) => new Promise((resolve) => setTimeout(resolve, ms));
+
+/**
+ * 'seeked' can fire before the frame at the new time is decoded (Chromium 156 on a busy machine:
+ * readyState still HAVE_METADATA), and grabbing the frame then throws "The image source is not
+ * usable". Wait for the decoded frame, up to a second.
+ */
+async function frameDecoded(video: HTMLVideoElement): Promise<void> {
+  for (let waited = 0; video.readyState < HTMLMediaElement.HAVE_CURRENT_DATA && waited < 1000; waited += 10) await delay(10);
+}
+
+/** Track the video's current frame, retrying a frame the browser had not made usable yet. */
+async function processVideoFrame(tracker: TrackerClient, video: HTMLVideoElement, clockMs: number) {
+  for (let attempt = 0; ; attempt++) {
+    await frameDecoded(video);
+    try {
+      return await tracker.process(video, clockMs, 'full');
+    } catch (err) {
+      const unusable = err instanceof DOMException && err.name === 'InvalidStateError';
+      if (!unusable || attempt >= 10) throw err;
+      await delay(20);
+    }
+  }
+}
+
 function loadVideo(file: File): Promise<HTMLVideoElement> {
   return new Promise((resolve, reject) => {
     const video = document.createElement('video');
@@ -91,7 +116,7 @@ export async function analyzeFiles(
           for (let t = 0; t < duration; t += STEP_S) {
             await seek(video, t);
             clock = start + t * 1000;
-            builder.add(await tracker.process(video, clock, 'full'));
+            builder.add(await processVideoFrame(tracker, video, clock));
             report(t / duration);
           }
         } finally {

@@ -221,7 +221,14 @@ export class TrackerClient {
     while (this.busy) await new Promise((r) => setTimeout(r, 1));
     this.busy = true;
     const t0 = performance.now();
-    const image = await grabFrame(source);
+    let image: ImageBitmap | VideoFrame;
+    try {
+      image = await grabFrame(source);
+    } catch (err) {
+      // Nothing was posted: the next call may try again (a frame the browser had not decoded yet).
+      this.busy = false;
+      throw err;
+    }
     const frameId = this.nextFrameId++;
     const done = new Promise<FrameResult>((resolve, reject) => this.resultWaiters.set(frameId, { resolve, reject }));
     this.post(
