@@ -201,9 +201,7 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
         );
         state = next;
         const cropMs = offerCanonicalCrop(image, result, everyFrame);
-        // The frame is closed in `finally` only: closing it here as well (before the reply below)
-        // made the page's next <video> frames unusable in Chromium 156 (clip uploads failed with
-        // "The image source is not usable").
+        // The frame is closed once, in `finally`.
         const own = everyFrame ? await withOwnCanonical(result, cropMs !== undefined) : null;
         // Each inference is counted once, on the first result that carries its answer.
         const inferMs = canonicalInferMs;
