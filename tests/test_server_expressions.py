@@ -20,7 +20,7 @@ from recognition.classify.model import model_from_json
 from recognition.classify.train import train_expression_model
 from recognition.features.schema import FEATURE_SCHEMA_VERSION, block_size
 from server.app import create_app
-from server.settings import Settings
+from tests.server_kit import make_settings
 
 BLOCKS = ["eq5", "mesh", "blendshapes"]  # 103 values: trains in well under a second
 EXPRESSIONS = ["wink", "smile", "tongue out"]
@@ -48,27 +48,6 @@ def train_and_raise(recordings, **kwargs):
 
 
 # --- helpers --------------------------------------------------------------------------------------
-
-
-@pytest.fixture(autouse=True)
-def _no_mimic_env(monkeypatch):
-    for name in [n for n in os.environ if n.startswith("MIMIC_")]:
-        monkeypatch.delenv(name)
-
-
-def make_settings(tmp_path, **overrides) -> Settings:
-    return Settings(data_dir=tmp_path / "data", web_dist=tmp_path / "no-web", **overrides)
-
-
-@pytest.fixture
-def settings(tmp_path):
-    return make_settings(tmp_path)
-
-
-@pytest.fixture
-def client(settings):
-    with TestClient(create_app(settings)) as client:
-        yield client
 
 
 def frames(n, centre, rng, *, blocks=BLOCKS, landmarks=False, crops=False, t0=0.0):

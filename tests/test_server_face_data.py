@@ -5,7 +5,6 @@ stored, and the dataset export that training reads."""
 from __future__ import annotations
 
 import json
-import os
 import sqlite3
 from contextlib import closing
 
@@ -18,12 +17,6 @@ from server.face_data import FACE_DATA_DIR, MAX_FRAMES_PER_UPLOAD, sweep_face_da
 from server.settings import Settings
 
 CONSENT = "I agree that Mimic stores my face landmarks and blendshapes on this computer to train face models."
-
-
-@pytest.fixture(autouse=True)
-def _no_mimic_env(monkeypatch):
-    for name in [n for n in os.environ if n.startswith("MIMIC_")]:
-        monkeypatch.delenv(name)
 
 
 def make_client(tmp_path, **overrides):

@@ -6,18 +6,9 @@ import socket
 import sqlite3
 from contextlib import closing
 
-import pytest
 
 from server import __main__ as cli
 from server import db
-
-
-@pytest.fixture(autouse=True)
-def _no_mimic_env(monkeypatch):
-    import os
-
-    for name in [n for n in os.environ if n.startswith("MIMIC_")]:
-        monkeypatch.delenv(name)
 
 
 def test_bad_port_exits_2_naming_port(tmp_path, capsys):

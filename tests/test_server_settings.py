@@ -10,15 +10,6 @@ from pydantic import ValidationError
 from server.settings import REPO_ROOT, Settings, format_settings_error, is_loopback_host
 
 
-@pytest.fixture(autouse=True)
-def _no_mimic_env(monkeypatch):
-    # The developer's own MIMIC_* variables must not change what these tests see.
-    import os
-
-    for name in [n for n in os.environ if n.startswith("MIMIC_")]:
-        monkeypatch.delenv(name)
-
-
 def _error_text(**kwargs) -> str:
     with pytest.raises(ValidationError) as info:
         Settings(**kwargs)

@@ -6,39 +6,17 @@ from __future__ import annotations
 
 import copy
 import json
-import os
 
 import pytest
 from fastapi.testclient import TestClient
 
 from server import takes as store
 from server.app import create_app
-from server.settings import Settings
 from server.take_format import serialize_take, vector_take
+from tests.server_kit import make_settings
 
 LABELS = ["neutral", "wink", "tongue out"]
 FRAME_MS = 33.333
-
-
-@pytest.fixture(autouse=True)
-def _no_mimic_env(monkeypatch):
-    for name in [n for n in os.environ if n.startswith("MIMIC_")]:
-        monkeypatch.delenv(name)
-
-
-def make_settings(tmp_path, **overrides) -> Settings:
-    return Settings(data_dir=tmp_path / "data", web_dist=tmp_path / "no-web", **overrides)
-
-
-@pytest.fixture
-def settings(tmp_path):
-    return make_settings(tmp_path)
-
-
-@pytest.fixture
-def client(settings):
-    with TestClient(create_app(settings)) as client:
-        yield client
 
 
 TEMPLATE = vector_take()

@@ -1,0 +1,29 @@
+"""Fixtures every server test shares: a clean MIMIC_* environment, settings and a running app."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from fastapi.testclient import TestClient
+
+from server.app import create_app
+from tests.server_kit import make_settings
+
+
+@pytest.fixture(autouse=True)
+def _no_mimic_env(monkeypatch):
+    # The developer's own MIMIC_* variables must not change what the tests see.
+    for name in [n for n in os.environ if n.startswith("MIMIC_")]:
+        monkeypatch.delenv(name)
+
+
+@pytest.fixture
+def settings(tmp_path):
+    return make_settings(tmp_path)
+
+
+@pytest.fixture
+def client(settings):
+    with TestClient(create_app(settings)) as client:
+        yield client
