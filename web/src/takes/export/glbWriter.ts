@@ -2,7 +2,7 @@
  * A minimal glTF 2.0 binary (GLB) writer: one buffer, tightly packed 4-byte-aligned buffer views,
  * accessors with the min/max the spec requires for positions and animation inputs. The caller
  * builds the JSON's nodes, meshes, materials and animations with the indices this returns.
- * Spec: https://registry.khronos.org/glTF/specs/2.0/glTF-2.0.html (GLB: §4.4).
+ * Spec: the Khronos glTF 2.0 specification (GLB container: section 4.4).
  */
 
 export const FLOAT = 5126;

@@ -3,7 +3,7 @@
  * (Duration written, so players know the length without scanning), Tracks, Clusters of
  * SimpleBlocks (BlockGroups with a BlockAdditional when the frame carries VP8/VP9 alpha), and
  * Cues (one per cluster) for seeking. Everything is kept as byte parts and assembled in finish(),
- * when every size is known. Spec: https://www.matroska.org/technical/elements.html
+ * when every size is known. Spec: the Matroska element specification (EBML element ids and sizes).
  */
 
 type Bytes = Uint8Array;
