@@ -22,6 +22,7 @@ import { pageStatus } from '../ui/status';
 import { loadSettings, parseResolution, saveSettings, type Settings } from '../state/settings';
 import { LiveSession, type SessionSnapshot } from './liveSession';
 import { installDiagnostics } from './diagnostics';
+import { isTypingTarget } from '../ui/keyboard';
 
 export function App() {
   const [settings, setSettings] = useState<Settings>(() => {
@@ -155,8 +156,7 @@ export function App() {
   // Keyboard shortcuts for what a performer repeats; ignored while typing in a field.
   useEffect(() => {
     const onKey = (e: KeyboardEvent) => {
-      const t = e.target as HTMLElement | null;
-      if (t && (t.tagName === 'INPUT' || t.tagName === 'SELECT' || t.tagName === 'TEXTAREA')) return;
+      if (isTypingTarget(e.target)) return;
       if (e.ctrlKey || e.metaKey || e.altKey) return;
       const k = e.key.toLowerCase();
       if (k === 'r' && !e.shiftKey) void setRest();

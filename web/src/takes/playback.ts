@@ -8,6 +8,7 @@ import { LANDMARK_COUNT } from '../geometry/landmarkGroups';
 import { restRigFrame } from '../characters/rig';
 import type { RigFrame } from '../characters/types';
 import type { ExpressionTrack, Take, TakeFrame, TakeRig } from './format';
+import { segmentAt } from './track';
 
 /**
  * Index of the frame showing at `tMs` (ms from the take's start): the last frame at or before it;
@@ -142,15 +143,8 @@ export function rigFrameAt(take: Pick<Take, 'frames'>, i: number, scratch: RigSc
  */
 export function labelAt(take: { readonly track: ExpressionTrack }, tMs: number): string | null {
   const segs = take.track.segments;
-  const n = segs.length;
-  if (n === 0 || !(tMs >= segs[0].startMs)) return null;
-  let lo = 0;
-  let hi = n - 1;
-  while (lo < hi) {
-    const mid = (lo + hi + 1) >> 1;
-    if (segs[mid].startMs <= tMs) lo = mid;
-    else hi = mid - 1;
-  }
-  const s = segs[lo];
-  return tMs < s.endMs || (lo === n - 1 && tMs === s.endMs) ? s.label : null;
+  const i = segmentAt(take.track, tMs);
+  if (i < 0) return null;
+  const s = segs[i];
+  return tMs < s.endMs || (i === segs.length - 1 && tMs === s.endMs) ? s.label : null;
 }

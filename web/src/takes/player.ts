@@ -6,7 +6,7 @@
 import type { PlaybackDriver } from '../app/liveSession';
 import type { RigFrame } from '../characters/types';
 import type { ExpressionTrack, Take } from './format';
-import { frameIndexAt, rigFrameAt } from './playback';
+import { frameIndexAt, labelAt, rigFrameAt } from './playback';
 
 export interface LoopRange {
   readonly startMs: number;
@@ -105,8 +105,8 @@ export class TakePlayer implements PlaybackDriver {
       this.lastIndex = i;
       this.lastRig = rigFrameAt(this.take, i);
     }
-    const seg = this.track.segments.find((s) => this.clock.positionMs >= s.startMs && this.clock.positionMs < s.endMs)
-      ?? this.track.segments[this.track.segments.length - 1];
-    return { rig: this.lastRig, label: seg?.label ?? 'neutral', canonical: this.take.recognizer === null };
+    // Called every animation frame: the track's binary search, not a scan of its segments.
+    const label = labelAt(this, this.clock.positionMs) ?? this.track.segments[this.track.segments.length - 1]?.label ?? 'neutral';
+    return { rig: this.lastRig, label, canonical: this.take.recognizer === null };
   }
 }

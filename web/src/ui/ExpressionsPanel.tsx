@@ -23,6 +23,7 @@ import { CalibrationWizard } from './CalibrationWizard';
 import { CoachingView } from './CoachingView';
 import { ProbabilityPlot, type ProbabilityPlotHandle } from './ProbabilityPlot';
 import { labelColour } from './probabilityHistory';
+import { isTypingTarget } from './keyboard';
 
 /** The server's default minimum (min_frames_per_expression); it has the final word. */
 const MIN_FRAMES = 10;
@@ -472,8 +473,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
 
   useEffect(() => {
     const onKey = (e: KeyboardEvent) => {
-      const t = e.target as HTMLElement | null;
-      if (t && (t.tagName === 'INPUT' || t.tagName === 'SELECT' || t.tagName === 'TEXTAREA')) return;
+      if (isTypingTarget(e.target)) return;
       if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === 'z' && undo) {
         e.preventDefault();
         void runUndo();

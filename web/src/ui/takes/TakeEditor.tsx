@@ -18,6 +18,7 @@ import { formatTime } from './timelineGeometry';
 import { ExportBar } from './ExportBar';
 import { labelColour } from '../probabilityHistory';
 import { CANONICAL_LABELS } from '../../canonical/labels';
+import { isTypingTarget } from '../keyboard';
 
 interface Props {
   take: Take;
@@ -207,8 +208,7 @@ export function TakeEditor({ take, session, cutoutId, meshId, onClose, onSaved }
     window.addEventListener('pointerdown', activate, true);
     window.addEventListener('focusin', activate, true);
     const onKey = (e: KeyboardEvent) => {
-      const t = e.target as HTMLElement | null;
-      if (t && (t.tagName === 'INPUT' || t.tagName === 'SELECT' || t.tagName === 'TEXTAREA')) return;
+      if (isTypingTarget(e.target)) return;
       const k = e.key;
       const mod = e.ctrlKey || e.metaKey;
       let handled = true;

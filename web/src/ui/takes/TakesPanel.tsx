@@ -11,6 +11,8 @@ import { takesApi, type TakeSummary } from '../../takes/api';
 import { parseTake } from '../../takes/validate';
 import { TakeEditor } from './TakeEditor';
 import { formatTime } from './timelineGeometry';
+import { isTypingTarget } from '../keyboard';
+import { errorFrom } from '../../api/client';
 
 interface Props {
   session: LiveSession;
@@ -83,8 +85,7 @@ export function TakesPanel({ session, cutoutId, meshId }: Props) {
   // O records / stops, H rehearses / stops (ignored while typing).
   useEffect(() => {
     const onKey = (e: KeyboardEvent) => {
-      const t = e.target as HTMLElement | null;
-      if (t && (t.tagName === 'INPUT' || t.tagName === 'SELECT' || t.tagName === 'TEXTAREA')) return;
+      if (isTypingTarget(e.target)) return;
       if (e.ctrlKey || e.metaKey || e.altKey) return;
       if (e.key === 'o' || e.key === 'O') toggleRecord();
       else if (e.key === 'h' || e.key === 'H') toggleRehearse();
@@ -108,10 +109,7 @@ export function TakesPanel({ session, cutoutId, meshId }: Props) {
     setMessage(null);
     try {
       const res = await fetch(takesApi.exportUrl(t.id));
-      if (!res.ok) {
-        const body = (await res.json().catch(() => null)) as { detail?: unknown } | null;
-        throw new Error(`Exporting “${t.name}” failed: ${typeof body?.detail === 'string' ? body.detail : `${res.status} ${res.statusText}`}`);
-      }
+      if (!res.ok) throw await errorFrom(res, `Exporting “${t.name}”`);
       const url = URL.createObjectURL(await res.blob());
       const a = document.createElement('a');
       a.href = url;
