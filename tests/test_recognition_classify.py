@@ -615,3 +615,20 @@ def test_progress_reports_rising_fractions_from_zero_to_one(appearance):
     assert fractions[0] == 0.0 and fractions[-1] == 1.0
     assert fractions == sorted(fractions) and all(isinstance(s, str) and s for _, s in calls)
     assert len(calls) >= 5
+
+
+def test_cv_sequences_name_their_frames_in_play_order(clusters):
+    from recognition.classify.train import _stack, cross_validated_scores, label_order
+
+    cfg = TrainConfig(seed=2, repeats=1, cv_folds=3, sweeps=1)
+    labels = label_order(clusters[1], "neutral")
+    _, y = _stack(clusters[1], labels)
+    seqs = cross_validated_scores(clusters[1], labels, cfg)
+    for s in seqs:
+        assert s.frames is not None and s.frames.shape == s.truth.shape
+        assert s.truth.tolist() == y[s.frames].tolist()
+    frames = np.concatenate([s.frames for s in seqs])
+    # Every frame is held out in some fold; expression frames exactly once, neutral ones replayed.
+    assert sorted(set(frames.tolist())) == list(range(len(y)))
+    counts = np.bincount(frames, minlength=len(y))
+    assert np.all(counts[y != 0] == 1) and np.all(counts[y == 0] >= 1)

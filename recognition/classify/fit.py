@@ -37,10 +37,13 @@ DEFAULT_GRID: tuple[float, ...] = (0.0, 1e-4, 3e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1,
 @dataclass(frozen=True)
 class ScoredSequence:
     """A held-out recording: ensemble scores (n, L) and true label indices (n,). The HMM restarts
-    from neutral at its first frame."""
+    from neutral at its first frame. ``frames`` (n,), when known, are the indices of the scored
+    frames into the concatenated frames of the recordings they came from, in play order (a frame
+    replayed twice appears twice), so a caller can map scores back to its own frames."""
 
     scores: np.ndarray
     truth: np.ndarray
+    frames: np.ndarray | None = None
 
 
 OBJECTIVES = ("interval_f1", "frame_accuracy")

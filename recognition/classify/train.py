@@ -384,7 +384,7 @@ def cross_validated_scores(
         scores = np.empty((held.size, len(labels)))
         for row in range(held.size):
             state, scores[row] = ensemble_step(plain, state, inputs[row])
-        out.append(ScoredSequence(scores, y_all[held]))
+        out.append(ScoredSequence(scores, y_all[held], held))
     return out
 
 
