@@ -9,7 +9,7 @@ provenance in a versioned vector file. The converter and tests/test_convert_face
 web/src/canonical/faceapiOnnx.test.ts) check the ONNX model against it.
 
 Inputs: three deterministic synthetic images (flat grey, an RGB gradient, seeded noise) and
-crops of the astronaut fixture frame (frame 0 of `python -m training.fixtures.performance`,
+crops of the astronaut fixture frame (frame 0 of the fixture performance as it was then,
 re-rendered here without writing the video; needs MediaPipe like the fixture itself), cut with
 the MediaPipe landmarks recorded in tests/vectors/astronaut_landmarks.json. Regenerate only when
 the face-api version changes, and bump the file version when the inputs change.
@@ -49,18 +49,21 @@ def synthetic_inputs() -> list[tuple[str, str, np.ndarray]]:
     ]
 
 
+# The head pose of frame 0 of the fixture performance these vectors were made from (seed 7, the
+# single 61 s clip that the per-performer takes replaced), so the frame still renders bit for bit.
+ASTRONAUT_FRAME_POSE = dict(tx=0.09384312837455912, ty=-2.6284864950918343, roll_deg=2.475517650919354,
+                            scale=1.019877845867359)
+
+
 def astronaut_frame() -> np.ndarray:
-    """Frame 0 of the fixture performance (seed 7, 640x480), rendered exactly as the generator does."""
-    from training.fixtures import face
-    from training.fixtures.rig import FaceRig, load_astronaut
-    from training.fixtures.timeline import build_script
+    """Frame 0 of the fixture performance (640x480, neutral face), rendered exactly as the generator did."""
+    from training.fixtures.performers import load_performer
+    from training.fixtures.rig import FaceRig, HeadPose
 
     rec = json.loads(LANDMARKS_PATH.read_text())
     size = (rec["image_width_px"], rec["image_height_px"])
-    photo = load_astronaut()
-    rig = FaceRig(photo, face.detect_or_fail(photo, "the astronaut photo").landmarks, size)
-    script = build_script(7, 4, True)
-    return rig.render(script.weights(0.0), script.head_pose(0.0))
+    rig = FaceRig(*load_performer("astronaut"), size)
+    return rig.render({}, HeadPose(**ASTRONAUT_FRAME_POSE))
 
 
 def astronaut_inputs() -> list[tuple[str, str, np.ndarray]]:
