@@ -632,3 +632,94 @@ def test_cv_sequences_name_their_frames_in_play_order(clusters):
     assert sorted(set(frames.tolist())) == list(range(len(y)))
     counts = np.bincount(frames, minlength=len(y))
     assert np.all(counts[y != 0] == 1) and np.all(counts[y == 0] >= 1)
+
+
+# --- no leakage: every fitted transform of a fold sees that fold's training frames only -----------
+
+
+def _fold_view(recs, cfg):
+    from recognition.classify.train import _stack, feature_layout, label_order
+
+    labels = label_order(recs, "neutral")
+    x, y = _stack(recs, labels)
+    return labels, x, feature_layout(APPEARANCE_SCHEMA, x.shape[1])
+
+
+def test_each_fold_fits_selection_standardisation_pca_and_svms_on_its_training_frames(appearance, monkeypatch):
+    import recognition.classify.train as train
+
+    cfg = TrainConfig(seed=5, repeats=1, cv_folds=3, sweeps=1)
+    labels, x_all, layout = _fold_view(appearance[1], cfg)
+    seen: dict[str, list[np.ndarray]] = {"select_features": [], "_fit_input": [], "train_ensemble": []}
+
+    def spy(name):
+        real = getattr(train, name)
+
+        def wrapper(x, *args, **kwargs):
+            seen[name].append(np.array(x, copy=True))
+            return real(x, *args, **kwargs)
+
+        monkeypatch.setattr(train, name, wrapper)
+
+    for name in seen:
+        spy(name)
+    seqs = train.cross_validated_scores(appearance[1], labels, cfg, layout=layout)
+    assert len(seqs) == cfg.cv_folds
+    rows = lambda a: {r.tobytes() for r in a}  # noqa: E731 (frames are distinct: i.i.d. noise)
+    assert len(rows(x_all)) == len(x_all)
+    for name, calls in seen.items():
+        assert len(calls) == cfg.cv_folds, name
+        for fold_x, seq in zip(calls, seqs):
+            held = rows(x_all[seq.frames])
+            assert not rows(fold_x) & held, f"{name} saw held-out frames"
+            assert len(rows(fold_x)) == len(x_all) - len(held), f"{name} did not get every training frame"
+    # The SVMs see the projection, so check the transforms' input and the selection's output.
+    assert all(c.shape[1] == x_all.shape[1] for c in seen["select_features"] + seen["_fit_input"])
+
+
+def _with_leak_region(recs, region_cols, fold_blocks, signal: bool):
+    """Copies of ``recs`` whose hog region is 0 everywhere except, when ``signal``, on the frames
+    fold 0 holds out, where it spells out the label (a feature only held-out frames carry)."""
+    out = []
+    for li, r in enumerate(recs):
+        x = np.array(r.features, copy=True)
+        x[:, region_cols] = 0.0
+        if signal:
+            x[np.ix_(fold_blocks(len(x)), region_cols)] = 10.0 * li * np.sign(np.sin(np.arange(region_cols.size) + li))
+        out.append(LabelledRecording(x, r.labels))
+    return out
+
+
+def test_a_region_only_held_out_frames_carry_is_not_selected_by_their_fold(monkeypatch):
+    import recognition.classify.train as train
+
+    cfg = TrainConfig(seed=6, repeats=1, cv_folds=3, sweeps=1)
+    # The labels live in eq5 only; every hog region is noise but the leak region.
+    centres = np.zeros((4, 4366))
+    centres[:, :10] = cluster_centres(4, 10, seed=61, separation=2.0)
+    recs = demonstrations(centres, ("neutral", "a", "b", "c"), frames=24, noise=1.0, seed=62)
+    labels, _, layout = _fold_view(recs, cfg)
+    groups, _ = train._region_groups(layout)
+    cols = groups[5]
+    first_block = lambda n: np.array_split(np.arange(n), cfg.cv_folds)[0]  # noqa: E731 (what fold 0 holds out)
+    leaky = _with_leak_region(recs, cols, first_block, signal=True)
+    plain = _with_leak_region(recs, cols, first_block, signal=False)
+
+    def fold0(recs):
+        return train.cross_validated_scores(recs, labels, cfg, layout=layout)[0].scores
+
+    # Fitted inside the fold, nothing of fold 0's model depends on its held-out frames: both data
+    # sets have the same training frames for it, so it must score its held-out frames identically.
+    np.testing.assert_array_equal(fold0(leaky), fold0(plain))
+    # The check can fail: a selection fitted once on all frames (as training did before) keeps the
+    # region for the leaky set only, and fold 0's model changes with its held-out frames.
+    real = train.select_features
+    x_leaky, y_leaky = train._stack(leaky, labels)
+    assert 5 in real(x_leaky, y_leaky, len(labels), layout, cfg)[1]["hog"]
+
+    def fold0_selected_on_all_frames(recs):
+        everywhere = real(*train._stack(recs, labels), len(labels), layout, cfg)
+        monkeypatch.setattr(train, "select_features", lambda *a, **k: everywhere)
+        return fold0(recs)
+
+    assert not np.array_equal(fold0_selected_on_all_frames(leaky), fold0_selected_on_all_frames(plain))

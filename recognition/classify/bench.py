@@ -12,6 +12,8 @@ Two cases, both printed:
 Run: ``.venv/bin/python -m recognition.classify.bench [--dims N] [--repeats R]``. The bar is ≤ 2 s
 wall on 2 cores for each case. On a machine busy with other work, OpenBLAS's threads can make
 small matrix products many times slower; ``OPENBLAS_NUM_THREADS=1`` shows the undisturbed cost.
+The CPU seconds of the process (one BLAS thread) are printed too: on a shared machine they move
+far less with the load than the wall time, so they are what to compare between two versions.
 """
 
 from __future__ import annotations
@@ -51,18 +53,20 @@ def appearance_recordings(dims: int, seed: int = 1) -> tuple[list[LabelledRecord
     return recs, schema
 
 
-def _time(recs: list[LabelledRecording], schema: str, repeats: int) -> tuple[float, float, object]:
+def _time(recs: list[LabelledRecording], schema: str, repeats: int) -> tuple[float, float, float, object]:
+    """(best wall s, worst wall s, best CPU s of this process, model)."""
     train_expression_model(recs, feature_schema=schema, config=TrainConfig(cv_folds=2, sweeps=1))  # warm-up
-    times = []
+    times, cpu = [], []
     model = None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         model = train_expression_model(recs, feature_schema=schema)
         times.append(time.perf_counter() - t0)
-    return min(times), max(times), model
+        cpu.append(time.process_time() - c0)
+    return min(times), max(times), min(cpu), model
 
 
-def _line(name: str, best: float, worst: float, model) -> str:
+def _line(name: str, best: float, worst: float, cpu: float, model) -> str:
     k = int(model.svm_start[-1])
     tw = model.trained_with
     t = model.transform
@@ -73,7 +77,7 @@ def _line(name: str, best: float, worst: float, model) -> str:
         shape += f" -> {t.n_outputs} PCA values"
     return (
         f"{name}: {len(LABELS)} labels x {FRAMES} frames, {shape}, {k} SVMs, cv_folds={tw['cvFolds']}: "
-        f"best {best:.3f} s, worst {worst:.3f} s "
+        f"best {best:.3f} s, worst {worst:.3f} s, CPU {cpu:.3f} s "
         f"(cv {tw['cvObjective']} {tw['cvScore']:.3f}, at start {tw['cvScoreAtStart']:.3f})"
     )
 

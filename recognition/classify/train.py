@@ -175,10 +175,12 @@ def select_features(
     if not groups:
         return None, {}
     cols = np.concatenate(groups)
-    xa = x[:, cols]
-    mean = xa.mean(axis=0)
-    std = xa.std(axis=0)
-    xa = ((xa - mean) / np.where(std > config.min_std, std, 1.0)).astype(np.float32)
+    xa = x[:, cols]  # a copy: standardised in place, the same arithmetic as mean() and std()
+    mean = np.add.reduce(xa, axis=0) / xa.shape[0]
+    xa -= mean
+    std = np.sqrt(np.add.reduce(np.square(xa), axis=0) / xa.shape[0])
+    xa /= np.where(std > config.min_std, std, 1.0)
+    xa = xa.astype(np.float32)
     local, off = [], 0
     for g in groups:
         local.append(np.arange(off, off + g.size))
@@ -294,19 +296,22 @@ def _fit_model(
     config: TrainConfig,
     params: TransitionParams,
     schema: str | int | float,
-    selected: np.ndarray | None = None,
     layout: tuple[FeatureBlockSpan, ...] | None = None,
-) -> ExpressionModel:
+) -> tuple[ExpressionModel, dict[str, list[int]]]:
+    """Every fitted step — region selection, standardisation, PCA, the ensembles — on these frames
+    and nothing else: (model, kept regions per block). Cross-validation calls it on each fold's
+    training frames, so no fitted transform has seen the frames that fold scores."""
     missing = [labels[i] for i in range(len(labels)) if not np.any(y == i)]
     if missing:
         raise ValueError(f"no training frames for {missing} (too few frames for {config.cv_folds} folds?)")
+    selected, regions = select_features(x, y, len(labels), layout, config)
     transform, mean, std, feats = _fit_input(x, selected, layout, config)
     w, b, start, weights = train_ensemble(
         feats, y, len(labels), repeats=config.repeats, seed=config.seed, svm=config.svm
     )
     thresholds = np.full(len(labels), config.threshold)
     thresholds[0] = 0.0
-    return ExpressionModel(
+    model = ExpressionModel(
         labels=labels,
         feature_schema=schema,
         mean=mean,
@@ -319,6 +324,7 @@ def _fit_model(
         beta=config.beta,
         transform=transform,
     )
+    return model, regions
 
 
 def cross_validated_scores(
@@ -326,7 +332,6 @@ def cross_validated_scores(
     labels: tuple[str, ...],
     config: TrainConfig,
     *,
-    selected: np.ndarray | None = None,
     layout: tuple[FeatureBlockSpan, ...] | None = None,
     progress: ProgressFn | None = None,
 ) -> list[ScoredSequence]:
@@ -341,9 +346,10 @@ def cross_validated_scores(
     Contiguous blocks rather
     than shuffled frames, because neighbouring frames are near-duplicates and would leak.
 
-    ``selected`` (the region selection, fitted once on all frames: it picks regions, not
-    decisions, and refitting it per fold would multiply its cost) is reused by every fold; the
-    standardisation and the PCA are refitted on each fold's training frames.
+    Every fitted transform (region selection, standardisation, PCA) is refitted on each fold's
+    training frames (``_fit_model``): a selection fitted on all frames would have chosen regions
+    for how they separate the held-out frames too, and the confusion would flatter the model.
+    Each sequence's ``frames`` are the indices of its frames into the recordings concatenated.
     """
     k = config.cv_folds
     blocks, neutral_rec = [], []
@@ -371,9 +377,7 @@ def cross_validated_scores(
         train_mask[held] = False
         if progress is not None:
             progress(f / k, f"cross-validation fold {f + 1} of {k}")
-        model = _fit_model(
-            x_all[train_mask], y_all[train_mask], labels, config, config.initial_params, "cv", selected, layout
-        )
+        model, _ = _fit_model(x_all[train_mask], y_all[train_mask], labels, config, config.initial_params, "cv", layout)
         # The transform is the same for every frame: apply it to all held-out frames at once and
         # run the online part (scores + decay) on the SVM inputs with an untransformed view.
         inputs = svm_input(model, x_all[held])
@@ -412,10 +416,11 @@ def train_expression_model(
 ) -> ExpressionModel:
     """Train a complete model from labelled recordings (deterministic for ``config.seed``).
 
-    Region selection first (when the schema names hog / lbp blocks), on all frames. With
-    ``cv_folds >= 2`` the four transition weights are then fitted on held-out blocks, and the
+    With ``cv_folds >= 2`` the four transition weights are fitted on held-out blocks (every fold
+    fits its own region selection, standardisation and PCA on its training frames), and the
     per-frame confusion of the held-out frames at the fitted weights lands in ``trainedWith``
-    (``cvConfusion``, ``cvRecall``); the final ensembles are trained on all frames.
+    (``cvConfusion``, ``cvRecall``); the final model (region selection when the schema names hog /
+    lbp blocks, transforms, ensembles) is fitted on all frames.
     ``progress(fraction, stage)`` is called with fractions rising from 0 to 1.
     """
 
@@ -426,8 +431,7 @@ def train_expression_model(
     labels = label_order(recordings, neutral_label)
     x, y = _stack(recordings, labels)
     layout = feature_layout(feature_schema, x.shape[1])
-    report(0.0, "selecting facial regions")
-    selected, regions = select_features(x, y, len(labels), layout, config)
+    report(0.0, "preparing the frames")
     params = config.initial_params
     cv: dict[str, Any] = {}
     if config.cv_folds >= 2:
@@ -437,7 +441,6 @@ def train_expression_model(
             recordings,
             labels,
             config,
-            selected=selected,
             layout=layout,
             progress=lambda f, stage: report(0.1 + 0.6 * f, stage),
         )
@@ -453,8 +456,8 @@ def train_expression_model(
             "cvConfusion": [[int(v) for v in row] for row in conf],
             "cvRecall": {s: float(recall[i]) for i, s in enumerate(labels) if math.isfinite(recall[i])},
         }
-    report(0.8, "training the final ensembles")
-    model = _fit_model(x, y, labels, config, params, feature_schema, selected, layout)
+    report(0.8, "training the final model")
+    model, regions = _fit_model(x, y, labels, config, params, feature_schema, layout)
     trained_with = {
         "seed": config.seed,
         "t": config.repeats,

@@ -43,7 +43,11 @@ def lbp_region_groups() -> list[np.ndarray]:
 
 
 def _loss_grad(X, Ysign, W, b):
-    z = X @ W.T + b  # (n, T)
+    return _loss_grad_at(X, Ysign, X @ W.T + b)
+
+
+def _loss_grad_at(X, Ysign, z):
+    """Gradient of the loss at the margins z = X W^T + b (n, T)."""
     m = -Ysign * z
     # d/dz log(1 + exp(-y z)) = -y * sigmoid(-y z), computed without overflow.
     sig = np.where(m >= 0, 1.0 / (1.0 + np.exp(-np.abs(m))), np.exp(-np.abs(m)) / (1.0 + np.exp(-np.abs(m))))
@@ -54,11 +58,14 @@ def _loss_grad(X, Ysign, W, b):
 def _group_index(groups, M):
     """(M,) group id of every feature (-1 outside every group) when the groups are disjoint, else None."""
     gid = np.full(M, -1, dtype=np.int64)
-    for j, idx in enumerate(groups):
-        idx = np.asarray(idx, dtype=np.int64)
-        if np.any(gid[idx] >= 0) or len(np.unique(idx)) != len(idx):
-            return None
-        gid[idx] = j
+    if not len(groups):
+        return gid
+    idx = [np.asarray(g, dtype=np.int64).reshape(-1) for g in groups]
+    flat = np.concatenate(idx)
+    # Vectorised (a per-group loop cost more than a selection's FISTA step on 450 regions).
+    if flat.size and (flat.min() < 0 or np.bincount(flat, minlength=M).max() > 1):
+        return None
+    gid[flat] = np.repeat(np.arange(len(idx)), [i.size for i in idx])
     return gid
 
 
@@ -99,7 +106,7 @@ def group_scores_at_zero(X: np.ndarray, labels: np.ndarray, groups: Sequence[np.
     Ysign = np.where(Y > 0, 1.0, -1.0)
     frac = np.clip(np.mean(Ysign > 0, axis=0), 1e-6, 1 - 1e-6)
     b = np.log(frac / (1 - frac))
-    gW, _ = _loss_grad(X, Ysign, np.zeros((Ysign.shape[1], X.shape[1])), b)
+    gW, _ = _loss_grad_at(X, Ysign, np.broadcast_to(b, Ysign.shape))  # W = 0: the margins are b
     w = np.ones(len(groups)) if group_weights is None else np.asarray(group_weights, dtype=np.float64)
     gid = _group_index(groups, X.shape[1])
     return _group_norms(gW, groups, gid) / w
@@ -152,9 +159,10 @@ def select_groups(X: np.ndarray, labels: np.ndarray, groups: Sequence[np.ndarray
         t_new = (1.0 + np.sqrt(1.0 + 4.0 * tk * tk)) / 2.0
         mom = dtype((tk - 1.0) / t_new)
         Wy, by = W_new + mom * (W_new - W), b_new + mom * (b_new - b)
-        delta = np.max(np.abs(W_new - W)) if M else 0.0
+        # tol <= 0 asks for exactly max_iter steps: skip the convergence check's pass over W.
+        delta = np.max(np.abs(W_new - W)) if M and tol > 0 else 0.0
         W, b, tk = W_new, b_new, t_new
-        if delta < tol:
+        if tol > 0 and delta < tol:
             break
     norms = _group_norms(W, groups, gid)
     selected = tuple(int(j) for j in np.flatnonzero(norms > group_norm_threshold))
