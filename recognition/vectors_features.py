@@ -3,11 +3,14 @@
     python -m recognition.vectors_features                     # regenerate (deterministic)
     python -m recognition.vectors_features --record-astronaut  # one-off: re-record the real face
 
-The real face is read from tests/vectors/astronaut_landmarks.json, recorded once from the fixture
-frame .cache/fixtures/performance/astronaut_neutral.png with MediaPipe (landmarks, blendshapes and
-the OpenCV crop), so regeneration needs neither MediaPipe nor the fixture and is bit-identical:
-every other case is derived from it with fixed transforms or a seeded generator, and every stored
-float is rounded to 10 significant digits so last-ulp libm differences cannot change the file.
+The real face is read from tests/vectors/astronaut_landmarks.json, recorded once with MediaPipe
+(landmarks, blendshapes and the OpenCV crop) from frame 0 of the fixture performance as it was then
+(the astronaut, neutral, slightly tilted), so regeneration needs neither MediaPipe nor the fixture
+and is bit-identical: every other case is derived from it with fixed transforms or a seeded
+generator, and every stored float is rounded to 10 significant digits so last-ulp libm differences
+cannot change the file. --record-astronaut re-records it from
+.cache/fixtures/performers/astronaut/neutral.png (the same face without the tilt), which changes
+every vector and test built on the recording.
 Checked by tests/test_recognition_features.py and web/src/features/parity.test.ts.
 """
 
@@ -27,7 +30,7 @@ from recognition.features.landmarks import LEFT_EYE_CONTOUR, RIGHT_EYE_CONTOUR
 ROOT = Path(__file__).resolve().parents[1]
 VECTORS_PATH = ROOT / "tests" / "vectors" / "features.v1.json"
 RECORDING_PATH = ROOT / "tests" / "vectors" / "astronaut_landmarks.json"
-FIXTURE_PNG = ROOT / ".cache" / "fixtures" / "performance" / "astronaut_neutral.png"
+FIXTURE_PNG = ROOT / ".cache" / "fixtures" / "performers" / "astronaut" / "neutral.png"
 MODEL_PATH = ROOT / "public" / "models" / "face_landmarker.task"
 GENERATOR = "python -m recognition.vectors_features"
 TOLERANCE = {"abs": 1e-6, "rel": 1e-6}
@@ -87,7 +90,7 @@ def record_astronaut() -> None:
     frame = normalize_face(np.array(pts), w, h)
     rec = {
         "format": "mimic.landmarks-recording", "version": 1,
-        "source": ".cache/fixtures/performance/astronaut_neutral.png (frame 0 of the fixture performance)",
+        "source": ".cache/fixtures/performers/astronaut/neutral.png (the astronaut's neutral fixture frame)",
         "recorder": GENERATOR + " --record-astronaut",
         "image_width_px": w, "image_height_px": h,
         "landmarks_normalized": pts, "blendshapes": shapes,

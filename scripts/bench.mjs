@@ -1,9 +1,9 @@
-// `npm run bench [-- --seconds 12 --json FILE --models geometry,all|geometry|all|none]`: run the generated performance through the live
+// `npm run bench [-- --seconds 12 --json FILE --models geometry,all|geometry|all|none]`: run a generated performance (the astronaut's test1 take) through the live
 // page (fake webcam) in headless Chromium and print per-stage median / p95 ms per frame, frames per
 // second, and the full pipeline's throughput relative to the landmarker alone, measured in the same
 // run (phases alternate A/B/A/B so drift affects both). Also page-ready time after the first load.
 //
-// Recognition: a custom-expression model trained from the same performance (scripts/lib/benchModel.mjs,
+// Recognition: a custom-expression model trained from her training take (scripts/lib/benchModel.mjs,
 // cached under .cache/bench/models/) is activated for extra full-pipeline phases — one with the eval's
 // geometric blocks (eq5+mesh+blendshapes), one with every block (+ hog + lbp) — interleaved with the
 // others round by round. For each it reports the worker's per-frame featuresMs, classifyMs (ensemble +
@@ -46,9 +46,10 @@ if (args.includes('--face-model')) {
 setupApp({ profile: 'test' });
 ensureChromium();
 run('node', ['scripts/fixture.mjs']);
-const performanceDir = path.join(ROOT, '.cache', 'fixtures', 'performance');
-const clip = path.join(performanceDir, 'performance.y4m');
-const benchModels = await ensureBenchModels(performanceDir, modelKinds);
+// The astronaut's first test take plays on the fake camera; the models train on her training take.
+const performerDir = path.join(ROOT, '.cache', 'fixtures', 'performers', 'astronaut');
+const clip = path.join(performerDir, 'test1.y4m');
+const benchModels = await ensureBenchModels(performerDir, modelKinds);
 
 const server = await startAppServer();
 const browser = await launchChromium(fakeCameraFlags(clip), { viewport: { width: 1280, height: 900 } });

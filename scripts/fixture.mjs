@@ -1,15 +1,19 @@
-// `npm run fixture`: generate (or reuse from cache) the recorded test performance and the
-// still fixtures, then print where they are. The Python generator lives in training/fixtures/.
+// `npm run fixture`: generate (or reuse from cache) the performers' recorded takes and the
+// still fixtures, then print where they are. The Python generators live in training/fixtures/.
 import { spawnSync } from 'node:child_process';
+import fs from 'node:fs';
 import path from 'node:path';
 import { ROOT, PYTHON, ensureVenv, ensureLandmarkerBundle } from './lib/setup.mjs';
 
 ensureVenv('test');
 ensureLandmarkerBundle();
 
+// The single clip of the former generator (about 1 GB of Y4M): nothing reads it any more.
+fs.rmSync(path.join(ROOT, '.cache', 'fixtures', 'performance'), { recursive: true, force: true });
+
 const extra = process.argv.slice(2); // e.g. `npm run fixture -- --short --seed 3`
 const jobs = [
-  ['training.fixtures.performance', ['--out', path.join(ROOT, '.cache', 'fixtures', 'performance'), ...extra]],
+  ['training.fixtures.takes', ['--out', path.join(ROOT, '.cache', 'fixtures', 'performers'), ...extra]],
   ['training.fixtures.stills', ['--out', path.join(ROOT, '.cache', 'fixtures', 'stills')]],
 ];
 for (const [mod, args] of jobs) {

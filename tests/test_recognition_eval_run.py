@@ -7,7 +7,7 @@ import pytest
 
 from recognition.evaluation.report import report_to_json
 from recognition.evaluation.run import analysis_name, main, score
-from training.fixtures.eval_manifest import manifest_rows
+from training.fixtures import eval_manifest
 
 LABELS = {"neutral": 0.0, "smile": 3.0, "jaw_open": -3.0}
 
@@ -40,6 +40,15 @@ def workspace(tmp_path):
     _analysis(analyses / analysis_name(clip), segments + [("neutral", 16, 18)])
     gt = [{"label": lab, "start_s": str(s), "end_s": str(e)} for lab, s, e in segments]
     return tmp_path, clip, analyses, gt
+
+
+def manifest_rows(gt, clip, subject):
+    """One clip as training and test material: each label's first interval trains, the others are scored."""
+    first = {}
+    for g in gt:
+        first.setdefault(g["label"], g)
+    later = [g for g in gt if first[g["label"]] is not g]
+    return eval_manifest.train_rows(gt, clip, subject) + eval_manifest.scoring_rows(later, clip, subject)
 
 
 def _write_manifest(path, rows):

@@ -18,7 +18,7 @@ export async function benchFaceModel({ phaseSeconds = 12, jsonOut = null, rounds
   setupApp({ profile: 'test' });
   ensureChromium();
   run('node', ['scripts/fixture.mjs']);
-  const clip = path.join(ROOT, '.cache', 'fixtures', 'performance', 'performance.y4m');
+  const clip = path.join(ROOT, '.cache', 'fixtures', 'performers', 'astronaut', 'test1.y4m');
   const server = await startAppServer();
   const browser = await launchChromium(fakeCameraFlags(clip), { viewport: { width: 1280, height: 900 } });
   const sleep = (ms) => new Promise((r) => setTimeout(r, ms));

@@ -1,7 +1,7 @@
-// Trained custom-expression models for `npm run bench`, made without a manual step: the generated
-// performance goes through the browser pipeline with every feature block (the same analysis, and
-// the same cache file, as `npm run eval`), then scripts/lib/bench_model.py trains one set per block
-// choice from the eval's training segments with the real training code. Models are cached under
+// Trained custom-expression models for `npm run bench`, made without a manual step: the astronaut's
+// generated training take goes through the browser pipeline with every feature block (the same
+// analysis, and the same cache file, as `npm run eval`), then scripts/lib/bench_model.py trains one
+// set per block choice from the eval's training segments with the real training code. Models are cached under
 // .cache/bench/models/, keyed by the analysis, the ground truth and the Python sources involved, so
 // a rerun is quick and a change to the training code or the model format retrains.
 import { createHash } from 'node:crypto';
@@ -38,15 +38,15 @@ function hashSources(h) {
 }
 
 /**
- * Make sure the models of `kinds` exist for the performance in `performanceDir` (performance.mp4 +
- * ground_truth.csv). Resolves with [{ kind, blocks, file, key, error? }] in the order asked; `error`
+ * Make sure the models of `kinds` exist for the performer in `performerDir` (its training take:
+ * train.mp4 + train.csv). Resolves with [{ kind, blocks, file, key, error? }] in the order asked; `error`
  * says why a model could not be trained (the others are still usable).
  */
-export async function ensureBenchModels(performanceDir, kinds, log = (m) => console.log(`[bench] ${m}`)) {
+export async function ensureBenchModels(performerDir, kinds, log = (m) => console.log(`[bench] ${m}`)) {
   for (const k of kinds) if (!BENCH_MODELS[k]) throw new Error(`unknown bench model "${k}" (choose from ${Object.keys(BENCH_MODELS).join(', ')})`);
   if (kinds.length === 0) return [];
-  const clip = path.join(performanceDir, 'performance.mp4');
-  const groundTruth = path.join(performanceDir, 'ground_truth.csv');
+  const clip = path.join(performerDir, 'train.mp4');
+  const groundTruth = path.join(performerDir, 'train.csv');
   // The eval's analysis cache: same file name, same features, so either command fills it for both.
   // A model on the cnn block needs the analysis with it (npm run eval's `.cnn` one, which has every block).
   const cnn = kinds.some((k) => BENCH_MODELS[k].split('+').includes('cnn'));

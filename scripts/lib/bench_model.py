@@ -1,19 +1,18 @@
-"""Train the benchmark's custom-expression models from the generated performance (for `npm run bench`).
+"""Train the benchmark's custom-expression models from a generated training take (for `npm run bench`).
 
-    .venv/bin/python scripts/lib/bench_model.py --analysis A.jsonl --ground-truth ground_truth.csv \
+    .venv/bin/python scripts/lib/bench_model.py --analysis A.jsonl --ground-truth train.csv \
         --model eq5+mesh+blendshapes=OUT1.json [--model eq5+mesh+blendshapes+hog+lbp=OUT2.json ...]
 
 The analysis is the browser pipeline's per-frame output with features (what `npm run eval` caches
 in .cache/eval/). The training segments are the eval's (training.fixtures.eval_manifest: 1.5 s of
-neutral, then 1.5 s of each expression's first performance), and training goes only through the
-public API (train_expression_model → model_to_json), so a model-format change reaches the bench.
-The analysis is read once for all requested models.
+neutral, then 1.5 s of each expression's performance in the training take), and training goes
+only through the public API (train_expression_model → model_to_json), so a model-format change
+reaches the bench. The analysis is read once for all requested models.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import sys
 import time
@@ -27,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 from recognition.classify.model import model_to_json  # noqa: E402
 from recognition.classify.train import LabelledRecording, train_expression_model  # noqa: E402
 from recognition.features.schema import FEATURE_SCHEMA_VERSION  # noqa: E402
-from training.fixtures.eval_manifest import manifest_rows  # noqa: E402
+from training.fixtures.eval_manifest import read_truth, train_rows  # noqa: E402
 
 
 def main(argv: list[str]) -> int:
@@ -43,8 +42,7 @@ def main(argv: list[str]) -> int:
             ap.error(f"--model {m}: expected BLOCKS=OUT.json")
         specs.append((tuple(b for b in blocks.split("+") if b), Path(out)))
 
-    with open(args.ground_truth, newline="") as f:
-        rows = [r for r in manifest_rows(list(csv.DictReader(f))) if r[2] == "train"]
+    rows = train_rows(read_truth(args.ground_truth), args.analysis.name, "bench")
     segments = [(label, float(s), float(e)) for _, label, _, _, s, e in rows]
     needed = sorted({b for blocks, _ in specs for b in blocks})
 
