@@ -1,4 +1,5 @@
-"""Fixtures every server test shares: a clean MIMIC_* environment, settings and a running app."""
+"""Fixtures every server test shares (a clean MIMIC_* environment, settings, a running app) and the
+skip policy: under `npm test` (MIMIC_NO_SKIPS=1) or CI=true a skipped test fails the run."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from fastapi.testclient import TestClient
 
 from server.app import create_app
 from tests.server_kit import make_settings
+from tests.skip_policy import pytest_configure  # noqa: F401 (a hook: under npm test a skip fails the run)
 
 
 @pytest.fixture(autouse=True)

@@ -2,6 +2,7 @@
 import react from '@vitejs/plugin-react';
 import path from 'node:path';
 import { defineConfig } from 'vite';
+import NoSkipsReporter from './noSkipsReporter.js';
 
 const root = import.meta.dirname;
 
@@ -33,5 +34,7 @@ export default defineConfig({
   test: {
     include: ['src/**/*.test.ts', 'src/**/*.test.tsx'],
     environment: 'node',
+    // Under npm test (MIMIC_NO_SKIPS=1) or CI=true a skipped test fails the run; otherwise listed.
+    reporters: ['default', new NoSkipsReporter()],
   },
 });
