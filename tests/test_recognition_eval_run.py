@@ -80,12 +80,14 @@ def test_cli_writes_json_and_names_problems(workspace, tmp_path, capsys):
     assert main(["score", str(manifest), "--analyses", str(analyses), "--blocks", "nose"]) == 3
 
 
-def test_a_subject_without_train_rows_needs_the_canonical_recogniser(workspace, capsys):
+def test_a_subject_without_train_rows_is_scored_by_the_canonical_recogniser(workspace, capsys):
+    # The analysis here carries features only: the canonical network's probabilities are asked for by name.
     tmp, clip, analyses, gt = workspace
     manifest = tmp / "m.csv"
     _write_manifest(manifest, [("clip.mp4", "smile", "test", "s2", 2, 3.5)])
+    (analyses / analysis_name(clip, "faceapi")).symlink_to(analyses / analysis_name(clip))
     assert main(["score", str(manifest), "--analyses", str(analyses)]) == 3
-    assert "canonical recogniser" in capsys.readouterr().err
+    assert "no canonical probabilities" in capsys.readouterr().err
 
 
 def test_neutral_training_material_is_required(workspace, capsys):
@@ -112,7 +114,8 @@ def test_feature_sets_are_compared_on_the_same_analyses(tmp_path, capsys):
     segments = [("smile", 2, 3.5), ("jaw_open", 5, 6.5), ("smile", 8, 9.5), ("jaw_open", 11, 12.5), ("smile", 14, 15.5)]
     analyses = tmp_path / "analyses"
     analyses.mkdir()
-    _analysis(analyses / analysis_name(clip), segments + [("neutral", 16, 18)], cnn=True)
+    # The cnn block is face-api's embedding: its analysis ran face-api's network.
+    _analysis(analyses / analysis_name(clip, "faceapi"), segments + [("neutral", 16, 18)], cnn=True)
     manifest = tmp_path / "m.csv"
     gt = [{"label": lab, "start_s": str(s), "end_s": str(e)} for lab, s, e in segments]
     _write_manifest(manifest, manifest_rows(gt, clip="clip.mp4", subject="s1"))
@@ -132,6 +135,8 @@ def test_cnn_block_missing_from_the_analysis_says_how_to_analyse(workspace, caps
     tmp, clip, analyses, gt = workspace
     manifest = tmp / "m.csv"
     _write_manifest(manifest, manifest_rows(gt, clip="clip.mp4", subject="s1"))
+    # The analysis a set with the cnn block reads is face-api's; this one was made without the block.
+    (analyses / analysis_name(clip, "faceapi")).symlink_to(analyses / analysis_name(clip))
     assert main(["score", str(manifest), "--analyses", str(analyses), "--blocks", "eq5+cnn"]) == 3
     assert "lacks feature blocks ['cnn']: analyse with --features all --cnn" in capsys.readouterr().err
     assert main(["score", str(manifest), "--analyses", str(analyses), "--blocks", "eq5,,nose"]) == 3

@@ -1,8 +1,21 @@
-"""EVALUATE: the scoring half of ``npm run eval`` (issue 3 items 12–13; seed 000 [0076]–[0078];
-DESIGN §7 "Measured, not asserted").
+"""EVALUATE: the scoring half of ``npm run eval`` (issue 3 items 12–13, issue 11 item 4; seed 000
+[0076]–[0078]; DESIGN §7 "Measured, not asserted").
 
-Pure Python, no media decoding, training or browser: the command parses the manifest here, trains
-and runs each subject's recogniser itself, then hands per-frame labels back for scoring::
+Pure Python, no media decoding or browser: the command (scripts/eval.mjs) has the browser pipeline
+analyse every file the plan names (``run.plan_analyses``: feature blocks, and the canonical network
+on every frame where a subject needs it), then ``run.score`` scores each subject with the
+recogniser the app would use for it:
+
+- custom (train rows with a non-canonical label): a set trained from its train rows, decoded online;
+- canonical (no train rows): the network's probabilities, HMM-smoothed as the app smooths them
+  (``canonical``, on the reference in recognition.canonical); ``--canonical faceapi|fer|PATH.onnx``
+  (``networks``) picks the network, ``--compare-canonical`` prints one row per network;
+- blended (train rows labelled only with canonical expressions, as "Teach Mimic your face"
+  records them): the personal set × the network, the app's product of experts, at ``--blend W`` or
+  a W fitted by cross-validation on the train rows (``canonical.fit_blend_weight``).
+
+Videos are scored by intervals (precision, recall, F1, C-Ratio at IoU ≥ 0.5), images by accuracy
+and a confusion matrix. The pieces, usable alone::
 
     manifest = parse_manifest("eval.csv")                 # ManifestError lists every problem
     results = []
@@ -15,7 +28,9 @@ and runs each subject's recogniser itself, then hands per-frame labels back for 
 
 Modules: ``labels`` (normalisation, canonical seven), ``manifest`` (CSV parsing and validation),
 ``intervals`` (frame labels → intervals, manifest rows → ground truth), ``metrics`` (IoU matching,
-precision/recall/F1/C-Ratio, confusion), ``report`` (scoring, JSON layout, text table).
+precision/recall/F1/C-Ratio, confusion), ``report`` (scoring, JSON layout, text table),
+``networks`` (--canonical), ``canonical`` (canonical and blended decoding, the blend weight's fit),
+``run`` (the command's back end: plan and score).
 """
 
 from .intervals import Interval, frame_intervals, ground_truth_intervals, interval_iou

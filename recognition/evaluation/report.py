@@ -16,8 +16,11 @@ JSON layout (``report_to_json``), version 1; every score is a number or null (se
       "per_subject": {
         "<subject>": {
           <scope>,
-          "recogniser": "custom" | "canonical",
+          "recogniser": "custom" | "canonical" | "blended",
           "train_labels": [...],
+          "network": "<canonical network's name>",                  # canonical and blended only
+          "blend": {"weight", "fitted", "objective", "curve": [{"weight", "f1", "frame_accuracy"}],
+                    "at_app_weight": {"weight", "accuracy", "macro", "pooled"}},  # blended only
           "predictions": {
             "videos": [{"path", "end_s", "excluded_s": [[a, b], ...],
                         "frames": {"time_s": [...], "label": [... or null]},
@@ -47,7 +50,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -153,11 +156,13 @@ class SubjectResult:
     """Everything scored for one subject."""
 
     name: str
-    recogniser: str  # "custom" (trained from its rows) | "canonical"
+    recogniser: str  # "custom" (trained from its rows) | "canonical" | "blended" (personal set × network)
     train_labels: tuple[str, ...]
     scope: ScopeResult
     videos: tuple[VideoResult, ...]
     images: tuple[ImageResult, ...]
+    # JSON-ready extras the recogniser reports: "network" (canonical, blended), "blend" (blended).
+    details: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -201,11 +206,18 @@ def evaluate_subject(
     videos: Mapping[Path | str, FrameLabels],
     images: Mapping[Path | str, str | None],
     min_iou: float = DEFAULT_MIN_IOU,
+    *,
+    recogniser: str | None = None,
+    labels: Sequence[str] | None = None,
+    details: Mapping[str, Any] | None = None,
 ) -> SubjectResult:
     """Score one subject: ``videos`` maps each of ``subject.test_videos`` (by ``.path`` or
     ``.path_text``) to its frame labels, ``images`` each of ``subject.test_images`` to its predicted
-    label (``None`` = no face). Raises ValueError when a test file has no prediction."""
-    expressions = tuple(lab for lab in subject.train_labels if lab != NEUTRAL)
+    label (``None`` = no face). ``recogniser`` defaults to "canonical" without train rows, else
+    "custom"; ``labels`` (default the train labels) are reported even with zero counts, e.g. all
+    seven for a canonical subject. Raises ValueError when a test file has no prediction."""
+    known = tuple(sorted({normalise_label(x) for x in labels})) if labels is not None else subject.train_labels
+    expressions = tuple(lab for lab in known if lab != NEUTRAL)
     video_results = tuple(
         evaluate_video(t, _lookup(videos, t, "frame labels"), expressions, min_iou) for t in subject.test_videos
     )
@@ -215,11 +227,12 @@ def evaluate_subject(
     )
     return SubjectResult(
         name=subject.name,
-        recogniser="canonical" if subject.uses_canonical else "custom",
+        recogniser=recogniser or ("canonical" if subject.uses_canonical else "custom"),
         train_labels=subject.train_labels,
-        scope=_scope(video_results, image_results, subject.train_labels),
+        scope=_scope(video_results, image_results, known),
         videos=video_results,
         images=image_results,
+        details=dict(details or {}),
     )
 
 
@@ -328,6 +341,7 @@ def report_to_json(report: EvaluationReport) -> dict[str, Any]:
                 **_scope_json(s.scope),
                 "recogniser": s.recogniser,
                 "train_labels": list(s.train_labels),
+                **s.details,
                 "predictions": {
                     "videos": [_video_json(v) for v in s.videos],
                     "images": [{"path": i.path_text, "label": i.label, "predicted": i.predicted} for i in s.images],
@@ -379,12 +393,41 @@ def _scope_lines(s: ScopeResult) -> list[str]:
     return lines
 
 
+def _how(s: SubjectResult) -> str:
+    net = s.details.get("network")
+    if s.recogniser == "canonical":
+        return f"canonical recogniser: {net}, HMM-smoothed" if net else "canonical recogniser"
+    if s.recogniser == "blended":
+        w = s.details.get("blend", {}).get("weight")
+        return f"blended: personal set {', '.join(s.train_labels)} × {net}, W = {_fmt(w)}"
+    return f"custom set: {', '.join(s.train_labels)}"
+
+
+def _blend_lines(blend: Mapping[str, Any] | None) -> list[str]:
+    """The blend weight's provenance, its cross-validation curve, and the test scores at the app's weight."""
+    if not blend:
+        return []
+    if not blend.get("fitted"):
+        return [f"  blend weight W = {_fmt(blend['weight'])} (given with --blend)"]
+    lines = [f"  blend weight W = {_fmt(blend['weight'])}, fitted by cross-validation on the train rows: "
+             f"{blend['objective']}"]
+    lines.append("    W      " + " ".join(f"{p['weight']:>5.2f}" for p in blend["curve"]))
+    lines.append("    F1     " + " ".join(f"{_fmt(p['f1']):>5}" for p in blend["curve"]))
+    lines.append("    frames " + " ".join(f"{_fmt(p['frame_accuracy']):>5}" for p in blend["curve"]))
+    app = blend.get("at_app_weight")
+    if app:
+        pooled = app["pooled"]["f1"] if app.get("pooled") else None
+        lines.append(f"  the same test rows at the app's W = {_fmt(app['weight'])}: image accuracy {_fmt(app['accuracy'])}, "
+                     f"interval macro F1 {_fmt(app['macro']['f1'])}, pooled F1 {_fmt(pooled)}")
+    return lines
+
+
 def format_report(report: EvaluationReport) -> str:
     """A readable plain-text table per subject and overall, for the terminal (``-`` = undefined)."""
     out: list[str] = []
     for s in report.per_subject:
-        how = "canonical recogniser" if s.recogniser == "canonical" else f"custom set: {', '.join(s.train_labels)}"
-        out.append(f"Subject {s.name} ({how}); {s.scope.n_videos} video(s), {s.scope.n_images} image(s)")
+        out.append(f"Subject {s.name} ({_how(s)}); {s.scope.n_videos} video(s), {s.scope.n_images} image(s)")
+        out.extend(_blend_lines(s.details.get("blend")))
         out.extend(_scope_lines(s.scope))
         out.append("")
     o = report.overall
