@@ -6,7 +6,9 @@
 import { DEFAULT_SETTINGS } from '../state/settings';
 import { TrackerClient } from '../inference/trackerClient';
 import { toRecord } from '../inference/resultRecord';
-import type { FeatureMode } from '../inference/frameResult';
+import type { FeatureMode, FrameResult } from '../inference/frameResult';
+import { CANONICAL_MODELS } from '../models/manifest';
+import { userModelInfo, type CanonicalModelInfo, type UserCanonicalModel } from '../canonical/modelInfo';
 import { trackerConfigFrom } from './liveSession';
 import { TakeBuilder } from '../takes/builder';
 import { allCharacters } from '../takes/characters';
@@ -18,6 +20,8 @@ interface FetchedFrame {
   index: number;
   timestampMs: number;
   source: ImageBitmapSource;
+  /** A frame that only makes the landmarker lose the face (between independent stills): tracked, never recorded. */
+  reset: boolean;
 }
 
 /** The next frame from the analyze command, or null at the end. */
@@ -27,12 +31,45 @@ async function fetchFrame(): Promise<FetchedFrame | null> {
   if (!res.ok) throw new Error(`frame server: HTTP ${res.status} ${await res.text()}`);
   const index = Number(res.headers.get('x-frame-index'));
   const timestampMs = Number(res.headers.get('x-timestamp-ms'));
+  const reset = res.headers.get('x-frame-role') === 'reset';
   if (res.headers.get('x-frame-kind') === 'rgba') {
     const w = Number(res.headers.get('x-width'));
     const h = Number(res.headers.get('x-height'));
-    return { index, timestampMs, source: new ImageData(new Uint8ClampedArray(await res.arrayBuffer()), w, h) };
+    return { index, timestampMs, reset, source: new ImageData(new Uint8ClampedArray(await res.arrayBuffer()), w, h) };
   }
-  return { index, timestampMs, source: await res.blob() };
+  return { index, timestampMs, reset, source: await res.blob() };
+}
+
+/**
+ * ?canonical=face-expression|fer|user: the canonical network run on every frame, each record with
+ * its own frame's probabilities. 'user' is the model the analyze command serves, described as
+ * GET /api/canonical-models lists it and checked as the app checks a listed model.
+ */
+async function canonicalFrom(params: URLSearchParams, cnn: boolean): Promise<CanonicalModelInfo | null> {
+  const wanted = params.get('canonical') ?? (cnn ? 'face-expression' : 'off');
+  if (cnn && wanted !== 'face-expression') throw new Error(`the cnn block is face-api's embedding: it needs canonical=face-expression, not ${wanted}`);
+  if (wanted === 'off') return null;
+  if (wanted === 'face-expression' || wanted === 'fer') return CANONICAL_MODELS[wanted];
+  if (wanted !== 'user') throw new Error(`unknown canonical network "${wanted}"; use face-expression, fer, user or off`);
+  const res = await fetch('/__batch/canonical-model', { cache: 'no-store' });
+  if (!res.ok) throw new Error(`the user model's description: HTTP ${res.status} ${await res.text()}`);
+  const info = userModelInfo((await res.json()) as UserCanonicalModel);
+  if ('error' in info) throw new Error(info.error);
+  return info;
+}
+
+/** The record of one frame, with the canonical network's answer when one runs (null: no face, no answer). */
+function recordOf(index: number, result: FrameResult, network: CanonicalModelInfo | null) {
+  const record = toRecord(index, result);
+  if (!network) return record;
+  const c = result.canonical;
+  const round = (v: number) => Number(v.toFixed(6));
+  return {
+    ...record,
+    canonical: c
+      ? { network: network.id, labels: c.labels, probabilities: Array.from(c.probabilities, round), posterior: Array.from(c.posterior, round), label: c.label }
+      : null,
+  };
 }
 
 /**
@@ -66,8 +103,9 @@ async function runBatch() {
   const features: FeatureMode = requested === 'geometry' || requested === 'all' ? requested : 'off';
   // ?cnn=1 adds the cnn block: face-api's network on every frame, each record with its own frame's embedding.
   const cnn = features !== 'off' && new URLSearchParams(location.search).get('cnn') === '1';
-  const config = trackerConfigFrom({ ...DEFAULT_SETTINGS, maxFaces: 2, canonicalModel: cnn ? 'face-expression' : 'off' }, features);
-  await tracker.init({ ...config, canonicalEveryFrame: cnn });
+  const network = await canonicalFrom(params, cnn);
+  const config = trackerConfigFrom({ ...DEFAULT_SETTINGS, maxFaces: 2, canonicalModel: 'off' }, features);
+  await tracker.init({ ...config, canonical: network, canonicalEveryFrame: network !== null });
   let n = 0;
   // Fetch frame i+1 and post result i-1 while frame i is tracked: the worker never waits on I/O.
   let next = fetchFrame();
@@ -77,8 +115,13 @@ async function runBatch() {
     if (!frame) break;
     next = fetchFrame();
     const result = await tracker.process(frame.source, frame.timestampMs, 'full');
+    if (frame.reset) {
+      // The next still starts afresh: the face was lost, and the smoothers start over.
+      tracker.newSource();
+      continue;
+    }
     take?.push(result);
-    const body = records ? JSON.stringify(toRecord(frame.index, result)) : '';
+    const body = records ? JSON.stringify(recordOf(frame.index, result, network)) : '';
     // Results are posted in order: each post waits for the previous one.
     posting = posting.then(() => fetch('/__batch/result', { method: 'POST', body }));
     if (++n % 30 === 0) status.textContent = `processed ${n} frames`;
