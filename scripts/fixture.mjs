@@ -15,6 +15,7 @@ const extra = process.argv.slice(2); // e.g. `npm run fixture -- --short --seed 
 const jobs = [
   ['training.fixtures.takes', ['--out', path.join(ROOT, '.cache', 'fixtures', 'performers'), ...extra]],
   ['training.fixtures.stills', ['--out', path.join(ROOT, '.cache', 'fixtures', 'stills')]],
+  ['training.fixtures.canonical', ['--out', path.join(ROOT, '.cache', 'fixtures', 'canonical')]],
 ];
 for (const [mod, args] of jobs) {
   // Output is inherited: progress lines and, at the end, one output path per line.
