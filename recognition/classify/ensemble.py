@@ -26,7 +26,9 @@ __all__ = [
     "standardise",
     "svm_input",
     "svm_margins",
+    "margins_of_input",
     "score_ensembles",
+    "ensemble_scores",
     "decay_weights",
     "initial_ensemble_state",
     "ensemble_step",
@@ -125,14 +127,23 @@ def svm_input(model: ExpressionModel, features: np.ndarray) -> np.ndarray:
 
 def svm_margins(model: ExpressionModel, features: np.ndarray) -> np.ndarray:
     """(K,) signed margin f_k(x) of every SVM of every label for one frame."""
-    return model.svm_w @ svm_input(model, features) + model.svm_b
+    return margins_of_input(model, svm_input(model, features))
+
+
+def margins_of_input(model: ExpressionModel, inputs: np.ndarray) -> np.ndarray:
+    """(K,) margins of one frame's SVM input (``svm_input``), for callers that transformed it already."""
+    return model.svm_w @ inputs + model.svm_b
 
 
 def score_ensembles(model: ExpressionModel, state: EnsembleState, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eq. 11 for every label: returns (scores F (L,), margins f (K,)) under the current weights."""
     margins = svm_margins(model, features)
-    scores = np.add.reduceat(state.weights * margins, model.svm_start[:-1])
-    return scores, margins
+    return ensemble_scores(model, state, margins), margins
+
+
+def ensemble_scores(model: ExpressionModel, state: EnsembleState, margins: np.ndarray) -> np.ndarray:
+    """Eq. 11 from one frame's margins (K,): the scores F (L,) under the current weights."""
+    return np.add.reduceat(state.weights * margins, model.svm_start[:-1])
 
 
 def decay_weights(model: ExpressionModel, state: EnsembleState, margins: np.ndarray, scores: np.ndarray) -> EnsembleState:

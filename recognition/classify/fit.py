@@ -124,20 +124,22 @@ def batched_decode(
             mats.append(np.eye(n_labels))
             valid.append(False)
     a = np.stack(mats)  # (G, L, L)
-    g = len(candidates)
-    rows = np.arange(g)
-    out = []
-    for seq in sequences:
-        alpha = np.tile(initial_hmm_state(n_labels).posterior, (g, 1))
-        labels = np.empty((g, len(seq.truth)), dtype=np.int64)
-        emissions = emission_probabilities(seq.scores, temperature)  # whole sequence at once
-        for i, e in enumerate(emissions):
-            alpha = np.einsum("gi,gij->gj", alpha, a) * e
-            total = alpha.sum(axis=1, keepdims=True)
-            alpha = np.where(total > 0, alpha, e) / np.where(total > 0, total, e.sum())
-            top = np.argmax(alpha, axis=1)
-            labels[:, i] = np.where((top != 0) & (alpha[rows, top] > thresholds[top]), top, 0)
-        out.append(labels)
+    # Every sequence at once too (padded to the longest; the padding's labels are dropped): the
+    # per-frame recursion is then one short Python loop instead of one per sequence.
+    lengths = [len(s.truth) for s in sequences]
+    emissions = np.ones((len(sequences), max(lengths, default=0), n_labels))
+    for k, seq in enumerate(sequences):
+        emissions[k, : lengths[k]] = emission_probabilities(seq.scores, temperature)
+    alpha = np.tile(initial_hmm_state(n_labels).posterior, (len(sequences), len(candidates), 1))  # (S, G, L)
+    labels = np.empty((len(sequences), len(candidates), emissions.shape[1]), dtype=np.int64)
+    for i in range(emissions.shape[1]):
+        e = emissions[:, i, None, :]  # (S, 1, L)
+        alpha = np.einsum("sgi,gij->sgj", alpha, a) * e
+        total = alpha.sum(axis=2, keepdims=True)
+        alpha = np.where(total > 0, alpha, e) / np.where(total > 0, total, e.sum(axis=2, keepdims=True))
+        top = np.argmax(alpha, axis=2)  # alpha.max() is alpha at top, without an indexing pass
+        labels[:, :, i] = np.where((top != 0) & (alpha.max(axis=2) > thresholds[top]), top, 0)
+    out = [labels[k, :, : lengths[k]] for k in range(len(sequences))]
     return out, np.array(valid)
 
 

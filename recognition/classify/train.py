@@ -20,7 +20,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .ensemble import EnsembleState, ensemble_step, svm_input, train_ensemble
+from .ensemble import EnsembleState, decay_weights, ensemble_scores, margins_of_input, svm_input, train_ensemble
 from .fit import ScoredSequence, decode_sequences, fit_transition_params
 from .hmm import HmmConfig, TransitionParams
 from .model import ExpressionModel, InputTransform
@@ -175,19 +175,20 @@ def select_features(
     if not groups:
         return None, {}
     cols = np.concatenate(groups)
-    xa = x[:, cols]  # a copy: standardised in place, the same arithmetic as mean() and std()
-    mean = np.add.reduce(xa, axis=0) / xa.shape[0]
-    xa -= mean
-    std = np.sqrt(np.add.reduce(np.square(xa), axis=0) / xa.shape[0])
-    xa /= np.where(std > config.min_std, std, 1.0)
-    xa = xa.astype(np.float32)
+    xa = np.empty((x.shape[0], cols.size), dtype=np.float32)
+    for a in range(0, cols.size, 256):  # column slices that stay in cache; per column the arithmetic
+        part = x[:, cols[a : a + 256]]  # of mean() and std(), so the result is the same to the bit
+        part -= np.add.reduce(part, axis=0) / x.shape[0]
+        std = np.sqrt(np.add.reduce(np.square(part), axis=0) / x.shape[0])
+        part /= np.where(std > config.min_std, std, 1.0)
+        xa[:, a : a + 256] = part
     local, off = [], 0
     for g in groups:
         local.append(np.arange(off, off + g.size))
         off += g.size
     tasks = np.where(y[:, None] == np.arange(n_labels)[None, :], 1.0, -1.0)
     gw = np.sqrt([float(g.size) for g in groups])
-    score0 = group_scores_at_zero(xa, tasks, local, gw)
+    score0 = group_scores_at_zero(xa, tasks, local, gw, dtype=np.float32)
     lam = config.selection_lambda * float(np.max(score0))
     n_screen = max(1, min(len(groups), int(math.ceil(config.selection_screen * len(groups)))))
     cand = np.sort(np.argsort(-score0, kind="stable")[:n_screen])
@@ -379,15 +380,14 @@ def cross_validated_scores(
             progress(f / k, f"cross-validation fold {f + 1} of {k}")
         model, _ = _fit_model(x_all[train_mask], y_all[train_mask], labels, config, config.initial_params, "cv", layout)
         # The transform is the same for every frame: apply it to all held-out frames at once and
-        # run the online part (scores + decay) on the SVM inputs with an untransformed view.
+        # run the online part (margins, scores, decay: ensemble_step's arithmetic) frame by frame.
         inputs = svm_input(model, x_all[held])
-        plain = replace(
-            model, transform=None, mean=np.zeros(inputs.shape[1]), std=np.ones(inputs.shape[1])
-        )
         state = EnsembleState(model.initial_weights.copy())
         scores = np.empty((held.size, len(labels)))
         for row in range(held.size):
-            state, scores[row] = ensemble_step(plain, state, inputs[row])
+            margins = margins_of_input(model, inputs[row])
+            scores[row] = ensemble_scores(model, state, margins)
+            state = decay_weights(model, state, margins, scores[row])
         out.append(ScoredSequence(scores, y_all[held], held))
     return out
 

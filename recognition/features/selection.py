@@ -42,10 +42,6 @@ def lbp_region_groups() -> list[np.ndarray]:
     return [np.arange(r * LBP_BINS, (r + 1) * LBP_BINS) for r in range(len(REGIONS))]
 
 
-def _loss_grad(X, Ysign, W, b):
-    return _loss_grad_at(X, Ysign, X @ W.T + b)
-
-
 def _loss_grad_at(X, Ysign, z):
     """Gradient of the loss at the margins z = X W^T + b (n, T)."""
     m = -Ysign * z
@@ -95,18 +91,20 @@ def _prox(W, groups, t, gid=None):
 
 
 def group_scores_at_zero(X: np.ndarray, labels: np.ndarray, groups: Sequence[np.ndarray],
-                         group_weights: Sequence[float] | None = None) -> np.ndarray:
+                         group_weights: Sequence[float] | None = None, dtype=np.float64) -> np.ndarray:
     """(G,) ||grad_{C_j} L(0, b*)||_2 / w_j: how strongly each group pulls away from zero, b* being
     the optimal biases alone (log-odds of each task's positives). Group j is non-zero at the optimum
-    of eq. 6 only for lam below its score (strong-rule screening ranks groups by it)."""
-    X = np.asarray(X, dtype=np.float64)
+    of eq. 6 only for lam below its score (strong-rule screening ranks groups by it). ``dtype`` as
+    in select_groups (float32 spares a wide float32 block its float64 copy)."""
+    X = np.asarray(X, dtype=dtype)
     Y = np.asarray(labels, dtype=np.float64)
     if Y.ndim == 1:
         Y = Y[:, None]
     Ysign = np.where(Y > 0, 1.0, -1.0)
     frac = np.clip(np.mean(Ysign > 0, axis=0), 1e-6, 1 - 1e-6)
     b = np.log(frac / (1 - frac))
-    gW, _ = _loss_grad_at(X, Ysign, np.broadcast_to(b, Ysign.shape))  # W = 0: the margins are b
+    margins = np.broadcast_to(b, Ysign.shape).astype(dtype)  # W = 0: the margins are b
+    gW, _ = _loss_grad_at(X, Ysign.astype(dtype), margins)
     w = np.ones(len(groups)) if group_weights is None else np.asarray(group_weights, dtype=np.float64)
     gid = _group_index(groups, X.shape[1])
     return _group_norms(gW, groups, gid) / w
@@ -140,10 +138,14 @@ def select_groups(X: np.ndarray, labels: np.ndarray, groups: Sequence[np.ndarray
     Ysign = np.where(Y > 0, 1.0, -1.0).astype(dtype)
     n, M = X.shape
     T = Ysign.shape[1]
-    Xa = np.hstack([X, np.ones((n, 1))])
-    # ||Xa||_2^2 from the smaller Gram matrix (same value as the spectral norm, far cheaper than an SVD).
-    gram = Xa @ Xa.T if n <= M + 1 else Xa.T @ Xa
-    L = float(np.linalg.eigvalsh(gram.astype(np.float64))[-1]) / (4.0 * n)
+    # ||[X, 1]||_2^2 from the smaller Gram matrix (same value as the spectral norm, far cheaper than
+    # an SVD), built without copying X next to a column of ones.
+    if n <= M + 1:
+        gram = (X @ X.T).astype(np.float64) + 1.0
+    else:
+        s = X.sum(axis=0, dtype=np.float64)
+        gram = np.block([[(X.T @ X).astype(np.float64), s[:, None]], [s[None, :], np.array([[float(n)]])]])
+    L = float(np.linalg.eigvalsh(gram)[-1]) / (4.0 * n)
     step = 1.0 / max(L, 1e-12)
     gw = np.ones(len(groups)) if group_weights is None else np.asarray(group_weights, dtype=np.float64)
     gw = gw.astype(dtype)
@@ -152,8 +154,15 @@ def select_groups(X: np.ndarray, labels: np.ndarray, groups: Sequence[np.ndarray
     b = np.zeros(T, dtype=dtype)
     Wy, by, tk = W.copy(), b.copy(), 1.0
     it = 0
+    keep, Xk = np.zeros(M, dtype=bool), X[:, :0]  # columns the margins read: all of Wy's non-zero ones
     for it in range(1, max_iter + 1):
-        gW, gb = _loss_grad(X, Ysign, Wy, by)
+        # Wy is group-sparse after the first step, so the margins need only its non-zero columns;
+        # they are gathered again only when the support grows out of the last gathered set.
+        live = np.any(Wy != 0, axis=0)
+        if np.any(live & ~keep):
+            keep = live if np.count_nonzero(live) < M // 2 else np.ones(M, dtype=bool)
+            Xk = X if keep.all() else X[:, keep]
+        gW, gb = _loss_grad_at(X, Ysign, Xk @ Wy[:, keep].T + by)
         W_new = _prox(Wy - dtype(step) * gW, groups, dtype(step * lam) * gw, gid)
         b_new = by - dtype(step) * gb
         t_new = (1.0 + np.sqrt(1.0 + 4.0 * tk * tk)) / 2.0
