@@ -1,32 +1,7 @@
 import { describe, expect, it } from 'vitest';
-import { blockSize, FEATURE_SCHEMA_VERSION, type BlockName } from '../features';
-import type { FrameResult } from '../inference/frameResult';
+import { blockSize, FEATURE_SCHEMA_VERSION } from '../features';
 import { describeTake, featureModeFor, RecordingBuilder } from './recording';
-
-function frame(t: number, opts: { face?: boolean; featuresOk?: boolean; blocks?: BlockName[] } = {}): FrameResult {
-  const face = opts.face ?? true;
-  const blocks: Record<string, Float64Array> = {};
-  for (const b of opts.blocks ?? ['eq5', 'mesh', 'blendshapes']) blocks[b] = new Float64Array(blockSize(b)).fill(t / 1000 + 0.123456789);
-  return {
-    frameId: t,
-    timestampMs: t,
-    sourceTimestampMs: t,
-    sourceWidthPx: 640,
-    sourceHeightPx: 480,
-    mode: 'full',
-    faceCount: face ? 1 : 0,
-    faceIndex: face ? 0 : -1,
-    landmarks: face ? new Float32Array(478 * 3).fill(0.5) : null,
-    blendshapes: null,
-    transformMatrix: null,
-    headPose: null,
-    faceBoxes: [],
-    features: !face ? null : opts.featuresOk === false ? { ok: false, reason: 'zero_interocular' } : ({ ok: true, blocks } as never),
-    recognition: null,
-    rig: null,
-    timings: {},
-  } as FrameResult;
-}
+import { frame } from './testFrames';
 
 describe('RecordingBuilder', () => {
   it('keeps frames with a face and the set blocks only, in the server upload form', () => {

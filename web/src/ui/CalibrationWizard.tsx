@@ -10,10 +10,9 @@ import type { LiveSession } from '../app/liveSession';
 import type { BlockName } from '../features';
 import { CALIBRATION_PROMPT_MS, CALIBRATION_STEPS, CALIBRATION_TAKE_MS } from '../expressions/calibration';
 import { describeTake } from '../expressions/recording';
-import { recordTake } from '../expressions/takeRecorder';
+import { MIN_TAKE_FRAMES, recordTake } from '../expressions/takeRecorder';
 
 const BLOCKS: BlockName[] = ['eq5', 'mesh', 'blendshapes'];
-const MIN_FRAMES = 10;
 const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
 
 type Phase =
@@ -40,8 +39,9 @@ export function CalibrationWizard(props: { session: LiveSession; onDone: (setId:
         setPhase({ kind: 'prompt', step: i, frames: 0 });
         await sleep(CALIBRATION_PROMPT_MS);
         setPhase({ kind: 'recording', step: i, frames: 0 });
-        const take = await recordTake(session, BLOCKS, CALIBRATION_TAKE_MS, (n) => setPhase({ kind: 'recording', step: i, frames: n }));
-        if (take.counts.kept < MIN_FRAMES) throw new Error(`${CALIBRATION_STEPS[i].label}: ${describeTake(take.counts, MIN_FRAMES)}`);
+        // On a slow machine the take runs on until it has the frames training needs.
+        const take = await recordTake(session, BLOCKS, CALIBRATION_TAKE_MS, { onFrames: (n) => setPhase({ kind: 'recording', step: i, frames: n }) });
+        if (take.counts.kept < MIN_TAKE_FRAMES) throw new Error(`${CALIBRATION_STEPS[i].label}: ${describeTake(take.counts, MIN_TAKE_FRAMES)}`);
         // Upload while the next prompt shows.
         uploads.push(api.addRecording(ids[CALIBRATION_STEPS[i].label], take.toRecordingData()));
       }

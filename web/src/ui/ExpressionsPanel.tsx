@@ -15,6 +15,7 @@ import type { Settings } from '../state/settings';
 import { analyzeFiles } from '../expressions/clipAnalyzer';
 import { confusionOf } from '../expressions/coaching';
 import { describeTake, featureModeFor, RecordingBuilder } from '../expressions/recording';
+import { MIN_TAKE_FRAMES, recordTake } from '../expressions/takeRecorder';
 import { loadPrefs, savePrefs, type ExpressionPrefs } from '../expressions/storage';
 import { applyTuning, DEFAULT_TUNING, STICKINESS_RANGE, thresholdFor, type ModelTuning } from '../expressions/tuning';
 import { canonicalName } from '../canonical/labels';
@@ -25,11 +26,7 @@ import { ProbabilityPlot, type ProbabilityPlotHandle } from './ProbabilityPlot';
 import { labelColour } from './probabilityHistory';
 import { isTypingTarget } from './keyboard';
 
-/** The server's default minimum (min_frames_per_expression); it has the final word. */
-const MIN_FRAMES = 10;
 const THUMBS_PER_TAKE = 6;
-/** How much longer than asked a take may run to reach MIN_FRAMES on a slow machine. */
-const MAX_TAKE_STRETCH = 3;
 
 /** Feature choices offered for a new set; the first is the default. */
 export const FEATURE_PRESETS = [
@@ -361,23 +358,19 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
     session.setFeatureMode(featureModeFor(blocks)); // now, so not even a countdown of 0 loses frames
     let cancelled = false;
     let timers: ReturnType<typeof setTimeout>[] = [];
-    let unsubscribe = () => {};
+    const take = new AbortController();
     cancelCapture.current = () => {
       cancelled = true;
       timers.forEach(clearTimeout);
-      unsubscribe();
+      take.abort();
       setCapture(null);
       cancelCapture.current = null;
       info('Recording cancelled.');
     };
-    const record = () => {
+    const record = async () => {
       if (cancelled) return;
-      const builder = new RecordingBuilder(blocks);
       const pics: string[] = [];
       setCapture({ phase: 'recording', expressionId, replaceId, frames: 0 });
-      unsubscribe = session.addFrameListener((r) => {
-        if (builder.add(r)) setCapture((c) => (c && c.phase === 'recording' ? { ...c, frames: builder.counts.kept } : c));
-      });
       const takeMs = takeS * 1000;
       for (let k = 0; k < THUMBS_PER_TAKE; k++) {
         timers.push(setTimeout(() => {
@@ -385,26 +378,22 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
           if (p) pics.push(p);
         }, ((k + 0.5) * takeMs) / THUMBS_PER_TAKE));
       }
-      const startedAt = performance.now();
-      const finish = () => {
-        // A slow machine (few frames per second) records on until the take has enough frames, up to 3x as long.
-        if (builder.counts.kept < MIN_FRAMES && performance.now() - startedAt < MAX_TAKE_STRETCH * takeMs) {
-          timers.push(setTimeout(finish, 100));
-          return;
-        }
-        unsubscribe();
-        cancelCapture.current = null;
-        setCapture(null);
-        const counts = builder.counts;
-        const text = describeTake(counts, MIN_FRAMES);
-        if (counts.kept < MIN_FRAMES) return fail(new Error(text));
-        saveTake(expressionId, replaceId, builder.toRecordingData(), pics).then(() => info(text), fail);
-      };
-      timers.push(setTimeout(finish, takeMs));
+      // A slow machine (few frames per second) records on until the take has enough frames.
+      const builder = await recordTake(session, blocks, takeMs, {
+        signal: take.signal,
+        onFrames: (kept) => setCapture((c) => (c && c.phase === 'recording' ? { ...c, frames: kept } : c)),
+      });
+      if (cancelled) return;
+      cancelCapture.current = null;
+      setCapture(null);
+      const counts = builder.counts;
+      const text = describeTake(counts, MIN_TAKE_FRAMES);
+      if (counts.kept < MIN_TAKE_FRAMES) return fail(new Error(text));
+      saveTake(expressionId, replaceId, builder.toRecordingData(), pics).then(() => info(text), fail);
     };
     const tick = (left: number) => {
       if (cancelled) return;
-      if (left <= 0) return record();
+      if (left <= 0) return void record();
       setCapture({ phase: 'countdown', expressionId, replaceId, secondsLeft: left });
       timers.push(setTimeout(() => tick(left - 1), 1000));
     };
@@ -613,7 +602,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
                   </div>
                   {c && (
                     <div className={`expr-capture ${c.phase}`} data-testid="capture-status" data-phase={c.phase}>
-                      {c.phase === 'countdown' ? `Get ready: ${c.secondsLeft}…` : `● Recording — ${c.frames} frames${c.frames < MIN_FRAMES ? ` (need ${MIN_FRAMES})` : ''}`} <small>(Esc cancels)</small>
+                      {c.phase === 'countdown' ? `Get ready: ${c.secondsLeft}…` : `● Recording — ${c.frames} frames${c.frames < MIN_TAKE_FRAMES ? ` (need ${MIN_TAKE_FRAMES} — hold it)` : ''}`} <small>(Esc cancels)</small>
                     </div>
                   )}
                   {e.id === selectedId && recs.length > 0 && (
