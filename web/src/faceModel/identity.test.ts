@@ -5,7 +5,7 @@ import path from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { ControlsStore, INITIAL_CONTROLS, SAMPLE_COUNT, effectiveIdentity, identityCode, identityOptions } from './controls';
 import { EXAGGERATION_RANGE, blendIdentity, sampleIdentityCode, sampleIdentities } from './identity';
-import { GUIDED_STEPS, StepCollector } from './recording';
+import { GUIDED_STEPS, MAX_STEP_STRETCH, StepCollector, stepDone } from './recording';
 import { vertexDistances, sweepValue, weightsWith, mouthWidthCm } from './compare';
 
 describe('sampleIdentityCode', () => {
@@ -98,6 +98,15 @@ describe('guided recording', () => {
     expect(GUIDED_STEPS.map((s) => s.expression)).toEqual(['neutral', 'jaw open', 'smile', 'pucker', 'brows up', 'frown', 'mouth left', 'mouth right', 'eyes closed']);
     // Names the server accepts: letters, digits, spaces, '_', '-', '.'.
     for (const s of GUIDED_STEPS) expect(s.expression).toMatch(/^[A-Za-z0-9][A-Za-z0-9 _.-]{0,63}$/);
+  });
+
+  it('holds a step past its seconds until it has its frames, up to MAX_STEP_STRETCH × as long', () => {
+    const step = GUIDED_STEPS[1]; // 2 s, 5 frames
+    expect(stepDone(step, 1900, 60)).toBe(false); // never before its time
+    expect(stepDone(step, 2000, step.minFrames)).toBe(true);
+    expect(stepDone(step, 2000, step.minFrames - 1)).toBe(false); // a slow machine: hold on
+    expect(stepDone(step, MAX_STEP_STRETCH * 2000 - 1, 0)).toBe(false);
+    expect(stepDone(step, MAX_STEP_STRETCH * 2000, 0)).toBe(true); // no face at all: give up with what there is
   });
 
   it('leaves out frames without a face or matrix and says why', () => {

@@ -13,19 +13,34 @@ export interface GuidedStep {
   /** What the performer is asked to do. */
   readonly prompt: string;
   readonly seconds: number;
+  /** Usable frames the step holds on for on a slow machine (up to MAX_STEP_STRETCH × seconds). */
+  readonly minFrames: number;
+}
+
+/** How much longer than asked a step may run to collect its minFrames. */
+export const MAX_STEP_STRETCH = 5;
+
+/**
+ * A step ends after its seconds once it has its frames, or after MAX_STEP_STRETCH × its seconds
+ * whatever it has: a machine that tracks few frames a second records a little longer instead of
+ * storing a thin session.
+ */
+export function stepDone(step: GuidedStep, elapsedMs: number, frames: number): boolean {
+  if (elapsedMs < step.seconds * 1000) return false;
+  return frames >= step.minFrames || elapsedMs >= MAX_STEP_STRETCH * step.seconds * 1000;
 }
 
 /** Neutral first (3 s), then the expressions (2 s each). */
 export const GUIDED_STEPS: readonly GuidedStep[] = [
-  { expression: 'neutral', prompt: 'Relax your face and look straight at the camera', seconds: 3 },
-  { expression: 'jaw open', prompt: 'Open your jaw wide', seconds: 2 },
-  { expression: 'smile', prompt: 'Smile broadly', seconds: 2 },
-  { expression: 'pucker', prompt: 'Pucker your lips (a kiss)', seconds: 2 },
-  { expression: 'brows up', prompt: 'Raise your eyebrows', seconds: 2 },
-  { expression: 'frown', prompt: 'Frown: pull your brows down and together', seconds: 2 },
-  { expression: 'mouth left', prompt: 'Push your mouth to your left', seconds: 2 },
-  { expression: 'mouth right', prompt: 'Push your mouth to your right', seconds: 2 },
-  { expression: 'eyes closed', prompt: 'Close your eyes gently', seconds: 2 },
+  { expression: 'neutral', prompt: 'Relax your face and look straight at the camera', seconds: 3, minFrames: 20 },
+  { expression: 'jaw open', prompt: 'Open your jaw wide', seconds: 2, minFrames: 5 },
+  { expression: 'smile', prompt: 'Smile broadly', seconds: 2, minFrames: 5 },
+  { expression: 'pucker', prompt: 'Pucker your lips (a kiss)', seconds: 2, minFrames: 5 },
+  { expression: 'brows up', prompt: 'Raise your eyebrows', seconds: 2, minFrames: 5 },
+  { expression: 'frown', prompt: 'Frown: pull your brows down and together', seconds: 2, minFrames: 5 },
+  { expression: 'mouth left', prompt: 'Push your mouth to your left', seconds: 2, minFrames: 5 },
+  { expression: 'mouth right', prompt: 'Push your mouth to your right', seconds: 2, minFrames: 5 },
+  { expression: 'eyes closed', prompt: 'Close your eyes gently', seconds: 2, minFrames: 5 },
 ];
 
 /** Countdown before each step, seconds. */

@@ -11,7 +11,7 @@ import { loadCanonicalFaceMesh } from '../characters/mesh/canonicalMesh';
 import { sharedFaceModel } from '../faceModel/client';
 import { semanticFaceControls } from '../faceModel/controls';
 import { faceDataApi, type FacePerformer } from '../faceModel/faceDataApi';
-import { CONSENT_TEXT, COUNTDOWN_SECONDS, GUIDED_STEPS, StepCollector } from '../faceModel/recording';
+import { CONSENT_TEXT, COUNTDOWN_SECONDS, GUIDED_STEPS, StepCollector, stepDone } from '../faceModel/recording';
 import './faceModel.css';
 
 type Phase =
@@ -80,9 +80,9 @@ export function FaceDataPanel({ session }: { session: LiveSession }) {
         const t0 = performance.now();
         const stop = session.addFrameListener((r) => collector.add(r));
         try {
-          while (performance.now() - t0 < step.seconds * 1000) {
+          while (!stepDone(step, performance.now() - t0, collector.frames.length)) {
             if (cancelled.current) throw new Error('Recording stopped; the frames uploaded so far are kept (delete the session below to remove them).');
-            setPhase({ kind: 'recording', step: s, secondsLeft: step.seconds - (performance.now() - t0) / 1000, frames: collector.frames.length });
+            setPhase({ kind: 'recording', step: s, secondsLeft: Math.max(0, step.seconds - (performance.now() - t0) / 1000), frames: collector.frames.length });
             await sleep(100);
           }
         } finally {
