@@ -10,7 +10,16 @@ import { expect, test, type Page } from '@playwright/test';
 import { createHash } from 'node:crypto';
 import fs from 'node:fs';
 import path from 'node:path';
-import { outsideRequests, ROOT, watchPage } from './helpers';
+import { outsideRequests, ROOT, untilWithinFrames, watchPage } from './helpers';
+
+/**
+ * Wait for the canonical panel to read `label`, judged in frames processed (the smoothing HMM
+ * steps once a frame, so it needs the same frames on any machine), and for the cutout to follow.
+ */
+async function readsLabel(page: Page, label: string, withinFrames = 600) {
+  const panel = page.getByTestId('canonical-panel');
+  await untilWithinFrames(page, `the canonical panel reads ${label}`, async () => (await panel.getAttribute('data-label')) === label, withinFrames);
+}
 
 test('the canonical network recognises joy and drives the cutout pose, fully offline', async ({ page }) => {
   const { requests, consoleErrors } = watchPage(page);
@@ -18,7 +27,7 @@ test('the canonical network recognises joy and drives the cutout pose, fully off
   await page.getByTestId('start-camera').click();
   await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
   const panel = page.getByTestId('canonical-panel');
-  await expect(panel).toHaveAttribute('data-label', 'joy', { timeout: 30_000 });
+  await readsLabel(page, 'joy');
   await expect(page.getByTestId('cutout-character')).toHaveAttribute('data-pose', 'joy');
   // The bar of the recognised expression is the longest.
   const widths = await panel.locator('.canonical-bar').evaluateAll((bars) => bars.map((b) => parseFloat((b as HTMLElement).style.width)));
@@ -42,7 +51,7 @@ test('with the rest pose set, the face at rest counts as neutral for the canonic
   await page.goto('/');
   await page.getByTestId('start-camera').click();
   const panel = page.getByTestId('canonical-panel');
-  await expect(panel).toHaveAttribute('data-label', 'joy', { timeout: 30_000 });
+  await readsLabel(page, 'joy');
   await expect(page.getByTestId('cutout-character')).toHaveAttribute('data-pose', 'joy');
   await page.keyboard.press('r');
   await expect(page.getByTestId('notice')).toContainText('Rest pose set');
@@ -64,16 +73,17 @@ function installUserModel(id: string, name: string, onnx: Buffer) {
   fs.writeFileSync(path.join(dir, `${id}.onnx.json`), JSON.stringify(sidecar));
 }
 
-/** The seven bar widths, sampled a few times: they move while the network runs. */
+/** The seven bar widths move while the network runs (it runs on every few frames: judged in frames). */
 async function barsMove(page: Page) {
   const panel = page.getByTestId('canonical-panel');
   const read = () => panel.locator('.canonical-bar').evaluateAll((bars) => bars.map((b) => (b as HTMLElement).style.width).join(','));
-  const seen = new Set<string>();
-  for (let i = 0; i < 20 && seen.size < 2; i++) {
-    seen.add(await read());
-    await page.waitForTimeout(250);
+  const first = await read();
+  try {
+    await untilWithinFrames(page, 'the canonical bars move', async () => (await read()) !== first, 120);
+    return true;
+  } catch {
+    return false;
   }
-  return seen.size >= 2;
 }
 
 test('settings switch the canonical network: fer, a user-trained CNN, and a broken file that only the panel notices', async ({ page }) => {
@@ -86,14 +96,14 @@ test('settings switch the canonical network: fer, a user-trained CNN, and a brok
   await page.getByTestId('start-camera').click();
   const panel = page.getByTestId('canonical-panel');
   await expect(panel).toHaveAttribute('data-model', 'face-expression');
-  await expect(panel).toHaveAttribute('data-label', 'joy', { timeout: 30_000 });
+  await readsLabel(page, 'joy');
 
   await page.getByTestId('canonical-model').selectOption('fer');
   await expect(panel).toHaveAttribute('data-model', 'fer');
-  await expect(page.getByTestId('canonical-status')).toHaveCount(0, { timeout: 30_000 }); // loaded, no message
+  await expect(page.getByTestId('canonical-status')).toHaveCount(0, { timeout: 120_000 }); // loaded, no message
   expect(await barsMove(page)).toBe(true);
   // fer reads the smiling astronaut too (its model card: happy 0.91 on this face).
-  await expect(panel).toHaveAttribute('data-label', 'joy', { timeout: 30_000 });
+  await readsLabel(page, 'joy');
 
   await expect(page.getByTestId('canonical-model').locator('option[value="user:tiny"]')).toHaveText('Tiny CNN (yours)');
   await page.getByTestId('canonical-model').selectOption('user:tiny');
@@ -101,11 +111,11 @@ test('settings switch the canonical network: fer, a user-trained CNN, and a brok
   expect(await barsMove(page)).toBe(true);
 
   await page.getByTestId('canonical-model').selectOption('user:broken');
-  await expect(page.getByTestId('canonical-status')).toContainText('not a model onnxruntime can load', { timeout: 30_000 });
+  await expect(page.getByTestId('canonical-status')).toContainText('not a model onnxruntime can load', { timeout: 120_000 });
   // The landmarker and the characters go on.
   await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
   const before = await page.evaluate(() => window.mimic!.stats().framesProcessed as number);
-  await expect.poll(() => page.evaluate(() => window.mimic!.stats().framesProcessed as number)).toBeGreaterThan(before + 10);
+  await expect.poll(() => page.evaluate(() => window.mimic!.stats().framesProcessed as number), { timeout: 120_000 }).toBeGreaterThan(before + 10);
 
   expect(outsideRequests(requests)).toEqual([]);
   expect(consoleErrors).toEqual([]);
@@ -129,7 +139,7 @@ test("a set that reads CNN features keeps face-api's network running, whatever t
   await page.goto('/');
   await page.getByTestId('start-camera').click();
   const panel = page.getByTestId('canonical-panel');
-  await expect(panel).toHaveAttribute('data-label', 'joy', { timeout: 30_000 });
+  await readsLabel(page, 'joy');
   await page.getByTestId('canonical-model').selectOption('fer');
   await expect(panel).toHaveAttribute('data-model', 'fer');
 
@@ -139,7 +149,7 @@ test("a set that reads CNN features keeps face-api's network running, whatever t
   await expect(panel).toHaveAttribute('data-model', 'face-expression');
   await expect(page.getByTestId('canonical-status')).toContainText('reads CNN features');
   await page.evaluate(() => window.mimic!.resetStats());
-  await expect.poll(() => page.evaluate(() => window.mimic!.recognitionStats().recognisedFrames), { timeout: 20_000 }).toBeGreaterThan(10);
+  await expect.poll(() => page.evaluate(() => window.mimic!.recognitionStats().recognisedFrames), { timeout: 120_000 }).toBeGreaterThan(10);
   const last = await page.evaluate(() => window.mimic!.lastResult() as { features: { ok: boolean; blocks: Record<string, number[]> } });
   expect(last.features.ok).toBe(true);
   expect(last.features.blocks.cnn).toHaveLength(256);

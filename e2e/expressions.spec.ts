@@ -9,9 +9,11 @@ import { expect, test, type Page } from '@playwright/test';
 import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
-import { groundTruth, outsideRequests, PERFORMANCE, ROOT, watchPage } from './helpers';
+import { framesProcessed, groundTruth, outsideRequests, ROOT, takeInfo, takeVideo, watchPage } from './helpers';
 
 const TRAIN_S = 1.5;
+/** The performance the trained set must recognise (a test take: other intensities and speeds than it learnt from), played as a video file. */
+const LIVE_TAKE = 'test1';
 
 function ffmpeg(): string {
   const r = spawnSync(path.join(ROOT, '.venv', 'bin', 'python'), ['-c', 'import imageio_ffmpeg; print(imageio_ffmpeg.get_ffmpeg_exe())'], { encoding: 'utf8' });
@@ -19,17 +21,17 @@ function ffmpeg(): string {
   return r.stdout.trim();
 }
 
-/** One 1.5 s training clip per expression, as the eval manifest picks them (first performance, centred). */
+/** One 1.5 s training clip per expression from the training take, as the eval manifest picks them (centred on the hold). */
 function trainingClips(dir: string): Record<string, string> {
   const segments: Record<string, number> = { neutral: 0 };
-  for (const g of groundTruth()) {
+  for (const g of groundTruth('train')) {
     if (!(g.label in segments)) segments[g.label] = (g.startS + g.endS) / 2 - TRAIN_S / 2;
   }
   const bin = ffmpeg();
   const out: Record<string, string> = {};
   for (const [label, start] of Object.entries(segments)) {
     const file = path.join(dir, `${label}.mp4`);
-    const r = spawnSync(bin, ['-y', '-loglevel', 'error', '-ss', start.toFixed(3), '-i', path.join(PERFORMANCE, 'performance.mp4'), '-t', String(TRAIN_S), '-an', '-c:v', 'libx264', '-pix_fmt', 'yuv420p', file]);
+    const r = spawnSync(bin, ['-y', '-loglevel', 'error', '-ss', start.toFixed(3), '-i', takeVideo('train'), '-t', String(TRAIN_S), '-an', '-c:v', 'libx264', '-pix_fmt', 'yuv420p', file]);
     if (r.status !== 0) throw new Error(`ffmpeg failed for ${label}: ${r.stderr}`);
     out[label] = file;
   }
@@ -50,35 +52,57 @@ async function framesOf(page: Page, label: string): Promise<number> {
   return Number(await page.getByTestId(`expression-${label}`).getAttribute('data-frames'));
 }
 
-/** Sample the decided label and the cutout's pose every 50 ms until every label was seen (or timeout). */
-async function watchLabels(page: Page, labels: string[], timeoutMs: number) {
+/**
+ * Play the file source slower when this machine tracks fewer than `perSecond` frames a second,
+ * so the recogniser (whose HMM steps once a frame) sees as many frames of each performance as on
+ * a fast machine: the source is slowed, never the bar. Returns the playback rate chosen.
+ */
+async function paceFileSource(page: Page, perSecond = 15): Promise<number> {
+  const f0 = await framesProcessed(page);
+  const t0 = Date.now();
+  await page.waitForTimeout(3000);
+  const fps = ((await framesProcessed(page)) - f0) / ((Date.now() - t0) / 1000);
+  const rate = Math.max(0.0625, Math.min(1, fps / perSecond)); // Chromium's slowest rate is 1/16
+  await page.evaluate((r) => {
+    const v = document.querySelector('[data-testid="preview-media"]');
+    if (!(v instanceof HTMLVideoElement)) throw new Error('the source is not a video file');
+    v.playbackRate = r;
+  }, rate);
+  return rate;
+}
+
+/**
+ * Record, for every drawn frame, the decided label and the cutout's pose, until every label was
+ * seen or the clip has looped `loops` times (at the playback rate chosen).
+ */
+async function watchLabels(page: Page, labels: string[], clipS: number, rate: number, loops = 2) {
   return page.evaluate(
     ({ labels, timeoutMs }) =>
-      new Promise<{ seen: string[]; poseWhile: Record<string, string[]>; samples: number }>((resolve) => {
+      new Promise<{ seen: string[]; poseWhile: Record<string, string[]>; frames: number }>((resolve) => {
         const seen = new Set<string>();
         const poseWhile: Record<string, Set<string>> = {};
-        let samples = 0;
+        let frames = 0;
         const t0 = Date.now();
-        const timer = setInterval(() => {
+        const stop = window.mimic!.onRendered(() => {
           const label = document.querySelector('[data-testid="expressions-panel"] [data-testid="current-label"]')?.getAttribute('data-label');
           const pose = document.querySelector('[data-testid="cutout-character"]')?.getAttribute('data-pose') ?? '';
-          samples++;
+          frames++;
           if (label) {
             seen.add(label);
             (poseWhile[label] ??= new Set()).add(pose);
           }
           if (labels.every((l) => seen.has(l)) || Date.now() - t0 > timeoutMs) {
-            clearInterval(timer);
-            resolve({ seen: [...seen], poseWhile: Object.fromEntries(Object.entries(poseWhile).map(([k, v]) => [k, [...v]])), samples });
+            stop();
+            resolve({ seen: [...seen], poseWhile: Object.fromEntries(Object.entries(poseWhile).map(([k, v]) => [k, [...v]])), frames });
           }
-        }, 50);
+        });
       }),
-    { labels, timeoutMs },
+    { labels, timeoutMs: (loops * clipS * 1000) / rate },
   );
 }
 
 test('teach, train, perform, reload, export and import a custom expression set', async ({ page }, testInfo) => {
-  test.setTimeout(420_000);
+  test.setTimeout(1_200_000);
   const { requests, consoleErrors } = watchPage(page);
   const clips = trainingClips(testInfo.outputPath());
   const labels = Object.keys(clips);
@@ -100,7 +124,7 @@ test('teach, train, perform, reload, export and import a custom expression set',
     }
     await page.getByTestId(`upload-${label}`).click();
     await page.getByTestId('upload-input').setInputFiles(clips[label]);
-    await expect(page.getByTestId('expressions-message')).toContainText(`${label}.mp4:`, { timeout: 60_000 });
+    await expect(page.getByTestId('expressions-message')).toContainText(`${label}.mp4:`, { timeout: 240_000 });
     // 1.5 s at 30 fps, every frame with a face.
     expect(await framesOf(page, label)).toBeGreaterThanOrEqual(40);
   }
@@ -128,7 +152,7 @@ test('teach, train, perform, reload, export and import a custom expression set',
 
   // Train on the server; progress arrives over Server-Sent Events.
   await page.getByTestId('train').click();
-  await expect(page.getByTestId('training-status')).toHaveAttribute('data-status', 'succeeded', { timeout: 120_000 });
+  await expect(page.getByTestId('training-status')).toHaveAttribute('data-status', 'succeeded', { timeout: 300_000 });
   await expect(page.getByTestId('coaching')).toBeVisible();
   await expect(page.getByTestId('model-message')).toContainText(`Recognising ${labels.length - 1} expressions`);
   // The custom set drives the cutout now; the canonical network pauses to leave the core to tracking.
@@ -140,10 +164,13 @@ test('teach, train, perform, reload, export and import a custom expression set',
   await page.getByText('Artwork for each expression').click();
   await page.getByTestId('binding-smile-pose').selectOption('surprise');
 
-  // The fake camera plays the whole performance in a loop: every expression must be recognised,
-  // and the cutout must show the bound pose while "smile" is the label.
-  const watched = await watchLabels(page, labels, 75_000);
-  testInfo.attach('labels-seen.json', { body: JSON.stringify(watched, null, 2), contentType: 'application/json' });
+  // The performance, as a file played in a loop (slowed on a slow machine): every expression must
+  // be recognised, and the cutout must show the bound pose while "smile" is the label.
+  await page.getByTestId('file-input').setInputFiles(takeVideo(LIVE_TAKE));
+  await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
+  const rate = await paceFileSource(page);
+  const watched = await watchLabels(page, labels, takeInfo(LIVE_TAKE).duration_s, rate);
+  testInfo.attach('labels-seen.json', { body: JSON.stringify({ playbackRate: rate, ...watched }, null, 2), contentType: 'application/json' });
   expect(watched.seen.sort()).toEqual([...labels].sort());
   expect(watched.poseWhile.smile).toContain('surprise');
   expect(watched.poseWhile.neutral).not.toContain('surprise');
@@ -206,7 +233,7 @@ test('bad input gets a clear message and changes nothing', async ({ page }, test
 });
 
 test('"Teach Mimic your face": seven prompted takes, trained, then blended with the canonical network', async ({ page }, testInfo) => {
-  test.setTimeout(180_000);
+  test.setTimeout(900_000);
   const { consoleErrors } = watchPage(page);
   await page.goto('/');
   await page.getByTestId('start-camera').click();
@@ -217,12 +244,13 @@ test('"Teach Mimic your face": seven prompted takes, trained, then blended with 
   await page.getByTestId('calibrate').click();
   const overlay = page.getByTestId('calibration');
   await expect(overlay).toBeVisible();
-  // Every prompt shows, in order, with a progress bar; then training.
+  // Every prompt shows, in order, with a progress bar; then training. A take lasts 1.5 s, or on a
+  // slow machine until it holds the frames training needs.
   for (const label of ['joy', 'surprise', 'anger', 'sadness', 'disgust', 'fear', 'neutral']) {
-    await expect(overlay).toHaveAttribute('data-step', label, { timeout: 20_000 });
+    await expect(overlay).toHaveAttribute('data-step', label, { timeout: 60_000 });
     steps.push(label);
   }
-  await expect(page.getByTestId('expressions-message')).toContainText('Mimic learnt your face in', { timeout: 90_000 });
+  await expect(page.getByTestId('expressions-message')).toContainText('Mimic learnt your face in', { timeout: 300_000 });
   testInfo.attach('calibration.txt', { body: `${((Date.now() - started) / 1000).toFixed(1)} s from the click to the trained set (test clock)`, contentType: 'text/plain' });
   await expect(overlay).toHaveCount(0);
   await expect(page.getByTestId('expressions-panel')).toHaveAttribute('data-model-id', /\d+/);

@@ -6,9 +6,9 @@
  */
 import { expect, test, type Page, type TestInfo } from '@playwright/test';
 import fs from 'node:fs';
-import { attachPng, coverage, groundTruth, outsideRequests, watchPage } from './helpers';
+import { attachPng, coverage, outsideRequests, watchPage } from './helpers';
 
-interface Sample { tS: number; jawBlendshape: number | null; lipGapMm: number }
+interface Sample { timestampMs: number; jawBlendshape: number | null; lipGapMm: number }
 
 const face = (page: Page) => page.getByTestId('mesh-character');
 
@@ -22,12 +22,21 @@ async function faceState(page: Page) {
   }));
 }
 
-/** Wait until the face shows a mesh other than `hash` and return its state. */
+/** Wait until the face shows a mesh other than `hash`, and holds it, and return its state. */
 async function changedFrom(page: Page, hash: string) {
-  await expect(face(page)).not.toHaveAttribute('data-vertex-hash', hash);
-  // One more decode may be in flight (latest wins): let it land before reading.
-  await page.waitForTimeout(300);
-  return faceState(page);
+  await expect(face(page)).not.toHaveAttribute('data-vertex-hash', hash, { timeout: 60_000 });
+  return settled(page);
+}
+
+/** The face's state once two reads 300 ms apart agree: a decode in flight (latest wins) has landed. */
+async function settled(page: Page) {
+  let prev = await faceState(page);
+  for (;;) {
+    await page.waitForTimeout(300);
+    const now = await faceState(page);
+    if (now.hash === prev.hash) return now;
+    prev = now;
+  }
 }
 
 async function setRange(page: Page, testId: string, value: number) {
@@ -45,7 +54,7 @@ async function keep(testInfo: TestInfo, name: string, png: Buffer) {
   await attachPng(testInfo, name, png);
 }
 
-test.setTimeout(240_000);
+test.setTimeout(1_200_000);
 
 test('semantic face: live landmarks, identity panel, demos, face data with consent', async ({ page }, testInfo) => {
   const { requests, consoleErrors } = watchPage(page);
@@ -55,53 +64,53 @@ test('semantic face: live landmarks, identity panel, demos, face data with conse
   await page.getByLabel('Mesh character').selectOption('semantic-face');
   await expect(face(page)).toHaveAttribute('data-character', 'semantic-face');
   await expect(face(page)).toHaveAttribute('data-webgl', 'ok');
-  await expect(face(page), 'the model loads from this machine').toHaveAttribute('data-mesh', 'ready', { timeout: 60_000 });
+  await expect(face(page), 'the model loads from this machine').toHaveAttribute('data-mesh', 'ready', { timeout: 180_000 });
   const restShot = await face(page).screenshot();
   await keep(testInfo, 'semantic-face-rest.png', restShot);
   expect(coverage(restShot), 'the face covers part of its panel').toBeGreaterThan(0.05);
 
-  // --- Live: the performance's jaw-open intervals open the decoded jaw; neutral closes it. ---------
+  // --- Live: the performer's open jaw opens the decoded jaw; at rest it closes. ------------------
+  // Judged per drawn frame against the landmarker's own jawOpen score (raw tracking, not the
+  // character under test), until enough frames of each state were drawn: no clock, no frame rate.
   await page.getByTestId('start-camera').click();
-  const t0 = Date.now();
   await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
   await expect(face(page)).toHaveAttribute('data-expression-from', 'landmarks');
-  const gt = groundTruth();
-  const jaws = gt.filter((g) => g.label === 'jaw_open').slice(0, 2);
-  const untilS = jaws[jaws.length - 1].endS + 1;
-  await page.evaluate((startedAt) => {
+  await page.evaluate(() => {
     const w = window as unknown as { __samples: unknown[] };
     w.__samples = [];
-    setInterval(() => {
-      const r = window.mimic!.lastResult() as { blendshapes: number[] | null } | null;
+    window.mimic!.onRendered((r) => {
       const m = document.querySelector('[data-testid="mesh-character"]');
-      w.__samples.push({ tS: (Date.now() - startedAt) / 1000, jawBlendshape: r?.blendshapes ? r.blendshapes[25] : null, lipGapMm: Number(m?.getAttribute('data-lip-gap-mm') ?? 'NaN') });
-    }, 50);
-  }, t0);
+      w.__samples.push({ timestampMs: r.timestampMs, jawBlendshape: r.blendshapes ? r.blendshapes[25] : null, lipGapMm: Number(m?.getAttribute('data-lip-gap-mm') ?? 'NaN') });
+    });
+  });
+  const tracked = async () => (await page.evaluate(() => (window as unknown as { __samples: Sample[] }).__samples)).filter((s) => s.jawBlendshape !== null && Number.isFinite(s.lipGapMm));
   let openShot: Buffer | null = null;
-  while ((Date.now() - t0) / 1000 < untilS) {
+  const deadline = Date.now() + 240_000;
+  for (;;) {
     const jaw = await page.evaluate(() => (window.mimic!.lastResult() as { blendshapes: number[] | null } | null)?.blendshapes?.[25] ?? 0);
     if (!openShot && jaw > 0.4) openShot = await face(page).screenshot();
+    const t = await tracked();
+    const nOpen = t.filter((s) => s.jawBlendshape! > 0.3).length;
+    const nRest = t.filter((s) => s.jawBlendshape! < 0.05).length;
+    if (openShot && nOpen > 5 && nRest > 5) break;
+    expect(Date.now() < deadline, `frames drawn with the jaw open / at rest: ${nOpen} / ${nRest}, open screenshot ${!!openShot}`).toBe(true);
     await page.waitForTimeout(100);
   }
   const samples = await page.evaluate(() => (window as unknown as { __samples: Sample[] }).__samples);
   fs.writeFileSync(testInfo.outputPath('samples.json'), JSON.stringify(samples));
   await testInfo.attach('samples.json', { path: testInfo.outputPath('samples.json'), contentType: 'application/json' });
-  // The page sees the clip late by a start-up delay: judge by the landmarker's own jawOpen score
-  // (raw tracking, not the character under test) which samples are open and which are at rest.
   // The performance opens the jaw to a score of ~0.5, which the face model's rig renders as a
   // ~3-4 mm wider lip gap (measured: median 0.08 vs 0.06 of the face height, correlation 0.7).
-  const tracked = samples.filter((s) => s.jawBlendshape !== null && Number.isFinite(s.lipGapMm) && s.tS > 1);
-  const open = tracked.filter((s) => s.jawBlendshape! > 0.3);
-  const rest = tracked.filter((s) => s.jawBlendshape! < 0.05);
-  expect(open.length, 'samples with the performer\'s jaw open').toBeGreaterThan(5);
-  expect(rest.length, 'samples at rest').toBeGreaterThan(5);
+  const all = await tracked();
+  const open = all.filter((s) => s.jawBlendshape! > 0.3);
+  const rest = all.filter((s) => s.jawBlendshape! < 0.05);
   const median = (xs: number[]) => xs.slice().sort((a, b) => a - b)[Math.floor(xs.length / 2)];
   const openGap = median(open.map((s) => s.lipGapMm));
   const restGap = median(rest.map((s) => s.lipGapMm));
   const mean = (xs: number[]) => xs.reduce((a, b) => a + b, 0) / xs.length;
-  const [mj, mg] = [mean(tracked.map((s) => s.jawBlendshape!)), mean(tracked.map((s) => s.lipGapMm))];
-  const cov = mean(tracked.map((s) => (s.jawBlendshape! - mj) * (s.lipGapMm - mg)));
-  const corr = cov / Math.sqrt(mean(tracked.map((s) => (s.jawBlendshape! - mj) ** 2)) * mean(tracked.map((s) => (s.lipGapMm - mg) ** 2)));
+  const [mj, mg] = [mean(all.map((s) => s.jawBlendshape!)), mean(all.map((s) => s.lipGapMm))];
+  const cov = mean(all.map((s) => (s.jawBlendshape! - mj) * (s.lipGapMm - mg)));
+  const corr = cov / Math.sqrt(mean(all.map((s) => (s.jawBlendshape! - mj) ** 2)) * mean(all.map((s) => (s.lipGapMm - mg) ** 2)));
   testInfo.annotations.push({ type: 'semantic jaw', description: `lip gap open ${openGap} mm vs rest ${restGap} mm, correlation with jawOpen ${corr.toFixed(2)}` });
   expect(openGap - restGap, `decoded lip gap: open ${openGap} mm vs rest ${restGap} mm`).toBeGreaterThan(1.5);
   expect(corr, 'the decoded lip gap follows the performer\'s jaw').toBeGreaterThan(0.4);
@@ -113,8 +122,7 @@ test('semantic face: live landmarks, identity panel, demos, face data with conse
   await expect(page.getByTestId('face-model-status')).toHaveAttribute('data-state', 'ready');
   await page.getByTestId('drive-sliders').check();
   await expect(face(page)).toHaveAttribute('data-drive', 'sliders');
-  await page.waitForTimeout(500);
-  const s1 = await faceState(page);
+  const s1 = await settled(page);
   await page.getByTestId('identity-a').selectOption('sample:2');
   const s2 = await changedFrom(page, s1.hash);
   await page.getByTestId('identity-b').selectOption('sample:3');
@@ -175,8 +183,9 @@ test('semantic face: live landmarks, identity panel, demos, face data with conse
   await page.getByTestId('face-data-register').click();
   await page.getByTestId('face-data-record').click();
   await expect(panel).toHaveAttribute('data-phase', 'countdown');
-  await expect(page.getByTestId('face-data-progress')).toHaveAttribute('data-expression', 'jaw open', { timeout: 15_000 });
-  await expect(panel).toHaveAttribute('data-phase', 'idle', { timeout: 90_000 });
+  await expect(page.getByTestId('face-data-progress')).toHaveAttribute('data-expression', 'jaw open', { timeout: 120_000 });
+  // 19 s of prompts here; on a slow machine each step holds until it has its frames.
+  await expect(panel).toHaveAttribute('data-phase', 'idle', { timeout: 600_000 });
   await expect(page.getByTestId('face-data-error')).toHaveCount(0);
   await expect(page.getByTestId('face-data-log')).toContainText('recorded.');
   const sessionRow = page.getByTestId('face-data-session');
@@ -186,8 +195,7 @@ test('semantic face: live landmarks, identity panel, demos, face data with conse
   await keep(testInfo, 'face-data-panel.png', await panel.screenshot());
 
   await page.getByTestId('drive-sliders').check();
-  await page.waitForTimeout(400);
-  const before = await faceState(page);
+  const before = await settled(page);
   await page.getByTestId('face-data-use').click();
   await expect(page.getByTestId('face-data-use')).toHaveText('In use');
   const sessionId = await sessionRow.getAttribute('data-session-id');

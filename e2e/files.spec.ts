@@ -1,18 +1,18 @@
 /** Video files and still images through the same pipeline, and their error states. */
 import { expect, test } from '@playwright/test';
 import path from 'node:path';
-import { PERFORMANCE, STILLS } from './helpers';
+import { NEUTRAL_PNG, STILLS, takeVideo } from './helpers';
 
 test('a still image of a face is tracked', async ({ page }) => {
   await page.goto('/');
-  await page.getByTestId('file-input').setInputFiles(path.join(PERFORMANCE, 'astronaut_neutral.png'));
+  await page.getByTestId('file-input').setInputFiles(NEUTRAL_PNG);
   await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
   await expect(page.getByTestId('face-count')).toHaveAttribute('data-count', '1');
 });
 
 test('a video file plays through the pipeline', async ({ page }) => {
   await page.goto('/');
-  await page.getByTestId('file-input').setInputFiles(path.join(PERFORMANCE, 'performance.mp4'));
+  await page.getByTestId('file-input').setInputFiles(takeVideo('train'));
   await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
   await expect(page.getByTestId('cutout-character')).toHaveAttribute('data-face-found', 'true');
 });

@@ -6,8 +6,13 @@ import { PNG } from 'pngjs';
 
 export const ROOT = path.resolve(import.meta.dirname, '..');
 export const FIXTURES = path.join(ROOT, '.cache', 'fixtures');
-export const PERFORMANCE = path.join(FIXTURES, 'performance');
+/** The astronaut's generated takes (training/fixtures/takes.py): train, test1 (the fake camera), test2. */
+export const PERFORMER = path.join(FIXTURES, 'performers', 'astronaut');
 export const STILLS = path.join(FIXTURES, 'stills');
+/** The performer's untransformed neutral frame. */
+export const NEUTRAL_PNG = path.join(PERFORMER, 'neutral.png');
+
+export type Take = 'train' | 'test1' | 'test2';
 
 export interface Interval {
   label: string;
@@ -15,12 +20,21 @@ export interface Interval {
   endS: number;
 }
 
-export function groundTruth(): Interval[] {
-  const lines = fs.readFileSync(path.join(PERFORMANCE, 'ground_truth.csv'), 'utf8').trim().split('\n').slice(1);
+/** A take's video (H.264, constant 30 fps). */
+export const takeVideo = (take: Take) => path.join(PERFORMER, `${take}.mp4`);
+
+/** A take's ground-truth intervals (label,start_s,end_s,intensity,speed: the first three). */
+export function groundTruth(take: Take): Interval[] {
+  const lines = fs.readFileSync(path.join(PERFORMER, `${take}.csv`), 'utf8').trim().split('\n').slice(1);
   return lines.map((l) => {
     const [label, s, e] = l.split(',');
     return { label, startS: Number(s), endS: Number(e) };
   });
+}
+
+/** What the generator wrote about a take: frames, duration_s, performances, blinks, talking. */
+export function takeInfo(take: Take): { frames: number; duration_s: number } {
+  return JSON.parse(fs.readFileSync(path.join(PERFORMER, 'manifest.json'), 'utf8')).takes[take];
 }
 
 /** Record every request the page and its workers make, and every console error. */
@@ -76,4 +90,46 @@ export function coverage(png: Buffer, tolerance = 24): number {
 
 export async function attachPng(testInfo: TestInfo, name: string, png: Buffer) {
   await testInfo.attach(name, { body: png, contentType: 'image/png' });
+}
+
+/** Frames the page's live pipeline has processed so far (its own count, as the stats panel shows). */
+export function framesProcessed(page: Page): Promise<number> {
+  return page.evaluate(() => window.mimic!.stats().framesProcessed);
+}
+
+/**
+ * Wait until `check` holds. Gives up once the live pipeline has processed `withinFrames` more
+ * frames without it: a judgement in frames, not seconds, so a slow machine only waits longer. A
+ * wall-clock cap (`capMs`) remains as the last resort for a pipeline that stopped altogether.
+ */
+export async function untilWithinFrames(page: Page, what: string, check: () => Promise<boolean>, withinFrames: number, capMs = 300_000): Promise<void> {
+  const start = await framesProcessed(page);
+  const deadline = Date.now() + capMs;
+  for (;;) {
+    if (await check()) return;
+    const seen = (await framesProcessed(page)) - start;
+    if (seen > withinFrames) throw new Error(`${what}: not after ${seen} processed frames (allowed ${withinFrames})`);
+    if (Date.now() > deadline) throw new Error(`${what}: not after ${capMs / 1000} s, with only ${seen} frames processed meanwhile (the pipeline stalled?)`);
+    await page.waitForTimeout(100);
+  }
+}
+
+/**
+ * Wait until `done` holds while the work shows progress: fails only when `progress()` has not
+ * changed for `stallMs` (work that stopped), never after a fixed time, so slow work only takes longer.
+ */
+export async function whileProgressing(page: Page, what: string, done: () => Promise<boolean>, progress: () => Promise<unknown>, stallMs = 60_000): Promise<void> {
+  let last = JSON.stringify(await progress());
+  let lastChange = Date.now();
+  for (;;) {
+    if (await done()) return;
+    const now = JSON.stringify(await progress());
+    if (now !== last) {
+      last = now;
+      lastChange = Date.now();
+    } else if (Date.now() - lastChange > stallMs) {
+      throw new Error(`${what}: no progress for ${stallMs / 1000} s (stuck at ${now})`);
+    }
+    await page.waitForTimeout(200);
+  }
 }

@@ -12,7 +12,8 @@ import { BASE_FLAGS, CHROMIUM } from '../scripts/lib/chromium.mjs';
 
 const ROOT = path.resolve(import.meta.dirname, '..');
 export const PORT = Number(process.env.MIMIC_E2E_PORT ?? 8765);
-const FIXTURE = path.join(ROOT, '.cache', 'fixtures', 'performance', 'performance.y4m');
+// The fake camera plays one of the astronaut's takes in a loop (npm run fixture makes them).
+const clip = (take: string) => path.join(ROOT, '.cache', 'fixtures', 'performers', 'astronaut', `${take}.y4m`);
 // Exported through the environment so specs (run in worker processes that load this file again) see the same folder.
 const dataDir = process.env.MIMIC_E2E_DATA_DIR ?? (process.env.MIMIC_E2E_DATA_DIR = fs.mkdtempSync(path.join(os.tmpdir(), 'mimic-e2e-data-')));
 
@@ -22,44 +23,37 @@ const chromium = (extra: string[]) => ({
   launchOptions: { executablePath: CHROMIUM, args: [...BASE_FLAGS, ...extra] },
 });
 
+// Timeouts are generous on purpose and the tests wait on state (frames processed, progress), not
+// on the clock: on a machine 3x slower, or under MIMIC_E2E_SLOW=4, a test takes longer, not fails.
+const camera = (take: string) => chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${clip(take)}`]);
+
 export default defineConfig({
   testDir: '.',
   outputDir: path.join(ROOT, 'e2e', 'results'),
-  timeout: 120_000,
-  expect: { timeout: 20_000 },
+  timeout: 300_000,
+  expect: { timeout: 60_000 },
   workers: 1,
-  retries: 0,
-  reporter: [['list'], ['html', { outputFolder: path.join(ROOT, 'e2e', 'report'), open: 'never' }]],
+  // A failing test runs once more with video and a trace for the report, and still fails the run
+  // (a test that passes only the second time is flaky, and flaky is a failure here). Recording
+  // video and traces on every run would take CPU from the pipeline under test.
+  retries: 1,
+  failOnFlakyTests: true,
+  // Under npm test (MIMIC_NO_SKIPS=1) or CI a skipped test fails the run (e2e/noSkipReporter.ts).
+  reporter: [['list'], ['html', { outputFolder: path.join(ROOT, 'e2e', 'report'), open: 'never' }], [path.join(ROOT, 'e2e', 'noSkipReporter.ts')]],
   use: {
     baseURL: `http://127.0.0.1:${PORT}`,
     viewport: { width: 1280, height: 900 },
-    trace: 'retain-on-failure',
-    video: 'retain-on-failure',
+    trace: 'on-first-retry',
+    video: 'on-first-retry',
   },
   projects: [
-    {
-      name: 'live',
-      testMatch: /(live|canonical)\.spec\.ts/,
-      use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
-    },
-    // Custom expressions: clips uploaded, a take recorded from the fake camera, the performance recognised live.
-    {
-      name: 'expressions',
-      testMatch: /expressions\.spec\.ts/,
-      use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
-    },
-    // Takes: recorded from the fake camera, edited, exported, imported.
-    {
-      name: 'takes',
-      testMatch: /takes\.spec\.ts/,
-      use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
-    },
-    // The semantic face (seed 003): mesh character, identity panel, demos and face-data recording from the fake camera.
-    {
-      name: 'face-model',
-      testMatch: /face-model\.spec\.ts/,
-      use: chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${FIXTURE}`]),
-    },
+    // Puppeteering from the webcam: the cutout and mesh characters and the semantic face (seed 003)
+    // follow the training take (every expression once at full intensity, a 16 s loop).
+    { name: 'camera', testMatch: /(live|face-model)\.spec\.ts/, use: camera('train') },
+    // A test take as the webcam (other intensities and speeds, blinks, talking; 41 s): canonical
+    // expressions, custom expressions (clips uploaded, a take recorded, the performance
+    // recognised) and takes (recorded, edited, exported, imported).
+    { name: 'performance', testMatch: /(canonical|expressions|takes)\.spec\.ts/, use: camera('test1') },
     { name: 'files', testMatch: /files\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
     // Batch mode launches its own Chromium through the analyze command.
     { name: 'batch', testMatch: /(batch|eval)\.spec\.ts/ },

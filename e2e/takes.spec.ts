@@ -12,9 +12,11 @@ import { GLTFLoader, type GLTF } from 'three/examples/jsm/loaders/GLTFLoader.js'
 import type { Mesh } from 'three';
 import { makeTestTake } from '../web/src/takes/testTake';
 import { serializeTake } from '../web/src/takes/validate';
-import { outsideRequests, watchPage } from './helpers';
+import { outsideRequests, watchPage, whileProgressing } from './helpers';
 
 const CSV_HEAD = 'Timecode,BlendShapeCount,EyeBlinkLeft,EyeLookDownLeft';
+/** Frames the recorded take holds at least: a count, not a duration, so it means the same on any machine. */
+const RECORD_FRAMES = 40;
 
 async function apiJson<T>(page: Page, url: string, init?: { method?: string; body?: unknown }): Promise<T> {
   const res = await page.request.fetch(url, { method: init?.method ?? 'GET', data: init?.body });
@@ -29,7 +31,15 @@ async function exportAs(page: Page, format: string, character?: string): Promise
   if (character) await bar.getByTestId('export-character').selectOption(character);
   await bar.getByTestId('export-run').click();
   const link = bar.getByTestId('export-download');
-  await expect(link).toBeVisible({ timeout: 90_000 });
+  // Rendering runs as long as it keeps moving: a slow machine only takes longer.
+  const state = () =>
+    bar.evaluate((el) => ({
+      progress: (el.querySelector('[data-testid="export-progress"]') as HTMLProgressElement | null)?.value ?? null,
+      error: el.querySelector('[data-testid="export-error"]')?.textContent ?? null,
+      done: el.querySelector('[data-testid="export-download"]') !== null,
+    }));
+  await whileProgressing(page, `exporting ${format}`, async () => { const s = await state(); return s.done || s.error !== null; }, async () => (await state()).progress);
+  expect((await state()).error, `exporting ${format}`).toBeNull();
   const [download] = await Promise.all([page.waitForEvent('download'), link.click()]);
   const file = test.info().outputPath(download.suggestedFilename());
   await download.saveAs(file);
@@ -66,7 +76,7 @@ async function importFile(page: Page, file: string) {
 }
 
 test('record a take, replay, edit, export every format, import it back, rename and delete', async ({ page }) => {
-  test.setTimeout(360_000);
+  test.setTimeout(1_200_000);
   const { requests, consoleErrors } = watchPage(page);
   page.on('dialog', (d) => void d.accept());
   await page.goto('/');
@@ -77,26 +87,27 @@ test('record a take, replay, edit, export every format, import it back, rename a
   const panel = page.getByTestId('takes-panel');
   await page.keyboard.press('h');
   await expect(panel).toHaveAttribute('data-mode', 'rehearsing');
-  await expect.poll(async () => Number(await page.getByTestId('take-clock').locator('span').getAttribute('data-frames'))).toBeGreaterThan(5);
+  await expect.poll(async () => Number(await page.getByTestId('take-clock').locator('span').getAttribute('data-frames')), { timeout: 60_000 }).toBeGreaterThan(5);
   await page.keyboard.press('h');
   await expect(panel).toHaveAttribute('data-mode', 'idle');
   expect((await apiJson<unknown[]>(page, '/api/takes')).length).toBe(0);
 
-  // Record ~4 s with O, stop with O: the take opens in the editor.
+  // Record RECORD_FRAMES frames with O (2 s here, longer on a slow machine), stop with O: the take opens in the editor.
   await page.getByTestId('take-name').fill('Astronaut jaw');
   await page.getByTestId('take-name').blur(); // shortcuts are ignored while typing
   await page.keyboard.press('o');
   await expect(panel).toHaveAttribute('data-mode', 'recording');
   // Frames reach the server once a second while recording (a crash loses at most a second).
-  await expect.poll(async () => (await apiJson<{ frameCount: number }[]>(page, '/api/takes'))[0]?.frameCount ?? 0, { timeout: 15_000 }).toBeGreaterThan(10);
-  await expect.poll(async () => Number(await page.getByTestId('take-clock').locator('span').getAttribute('data-frames')), { timeout: 60_000 }).toBeGreaterThan(60);
+  await expect.poll(async () => (await apiJson<{ frameCount: number }[]>(page, '/api/takes'))[0]?.frameCount ?? 0, { timeout: 60_000 }).toBeGreaterThan(3);
+  expect(await panel.getAttribute('data-mode'), 'frames stored while still recording').toBe('recording');
+  await expect.poll(async () => Number(await page.getByTestId('take-clock').locator('span').getAttribute('data-frames')), { timeout: 240_000 }).toBeGreaterThan(RECORD_FRAMES);
   await page.keyboard.press('o');
   const editor = page.getByTestId('take-editor');
   await expect(editor).toBeVisible();
   const takeId = Number(await editor.getAttribute('data-take-id'));
   const stored = await apiJson<{ frames: unknown[]; fps: number; durationMs: number; track: { segments: { label: string }[] }; name: string }>(page, `/api/takes/${takeId}`);
   expect(stored.name).toBe('Astronaut jaw');
-  expect(stored.frames.length).toBeGreaterThan(60);
+  expect(stored.frames.length).toBeGreaterThan(RECORD_FRAMES);
   expect(stored.fps).toBeGreaterThan(1);
   const frames = stored.frames.length;
 
@@ -191,7 +202,7 @@ test('record a take, replay, edit, export every format, import it back, rename a
 });
 
 test('edit a boundary by dragging; bad imports, an empty take and a missing character get clear messages', async ({ page }) => {
-  test.setTimeout(180_000);
+  test.setTimeout(600_000);
   const { consoleErrors } = watchPage(page);
   await page.goto('/');
   const panel = page.getByTestId('takes-panel');

@@ -171,7 +171,8 @@ def test_layout_and_ground_truth_match_the_script(generated):
         folder = generated / name
         m = manifest(generated, name)
         assert set(m["files"]) == set(takes.outputs(name)) and (folder / "manifest.json").exists()
-        assert (folder / "test1.y4m").exists() == (name == "astronaut")
+        for take in TAKES:
+            assert (folder / f"{take}.y4m").exists() == (take in takes.Y4M_TAKES.get(name, ())), f"{name}/{take}.y4m"
         scripts = take_scripts(SEED, name, LABELS)
         for take in TAKES:
             with open(folder / f"{take}.csv", newline="") as f:
@@ -183,9 +184,10 @@ def test_layout_and_ground_truth_match_the_script(generated):
             assert info["blinks"] == [[b.onset_s, round(b.end_s, 6)] for b in scripts[take].blinks]
             assert info["talking"] == [[t.onset_s, round(t.end_s, 6)] for t in scripts[take].talks]
             assert media.count_video_frames(folder / f"{take}.mp4") == info["frames"]
-    y4m = media.read_y4m_header(generated / "astronaut" / "test1.y4m")
-    assert y4m["header"] == "YUV4MPEG2 W640 H480 F30:1 Ip A1:1 C420jpeg"
-    assert y4m["frames"] == manifest(generated, "astronaut")["takes"]["test1"]["frames"]
+    for take in takes.Y4M_TAKES["astronaut"]:
+        y4m = media.read_y4m_header(generated / "astronaut" / f"{take}.y4m")
+        assert y4m["header"] == "YUV4MPEG2 W640 H480 F30:1 Ip A1:1 C420jpeg"
+        assert y4m["frames"] == manifest(generated, "astronaut")["takes"][take]["frames"]
 
 
 def test_every_frame_is_tracked(measured):

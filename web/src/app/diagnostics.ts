@@ -4,7 +4,7 @@
  */
 import { isCanonicalChoice } from '../canonical/choice';
 import type { LiveSession } from './liveSession';
-import type { PipelineMode } from '../inference/frameResult';
+import type { FrameResult, PipelineMode } from '../inference/frameResult';
 import { StageStats } from '../inference/stageStats';
 
 export interface MimicDiagnostics {
@@ -17,6 +17,12 @@ export interface MimicDiagnostics {
   trackerStatus(): LiveSession['tracker']['status'];
   /** The last FrameResult, with typed arrays converted to plain arrays. */
   lastResult(): unknown;
+  /**
+   * Hear every result the characters have just drawn (in the page: typed arrays as they are), so a
+   * test can pair what the tracker saw with what the characters show, frame by frame, whatever the
+   * frame rate. Returns the unsubscribe.
+   */
+  onRendered(listener: (r: FrameResult) => void): () => void;
   /** ms since navigation when the first face was tracked, or null. */
   firstFaceMs(): number | null;
   /**
@@ -80,6 +86,7 @@ export function installDiagnostics(session: LiveSession): () => void {
       const r = session.latestResult;
       return r ? JSON.parse(JSON.stringify(r, (_k, v) => (ArrayBuffer.isView(v) ? Array.from(v as Float32Array) : v))) : null;
     },
+    onRendered: (listener) => session.addFrameListener(listener),
     firstFaceMs: () => firstFaceMs,
     setExpressionModel: (model) => session.setModel(typeof model === 'string' ? JSON.parse(model) : model),
     setCanonicalModel: (choice) => {
