@@ -26,6 +26,8 @@ const results = [{ name: 'install + fixtures', ok: true, s: (Date.now() - starte
 const env = { ...process.env, FORCE_COLOR: '0', PLAYWRIGHT_BROWSERS_PATH, MIMIC_NO_SKIPS: '1' };
 const suites = [
   ['typecheck (tsc)', 'npx', ['tsc', '-p', 'web/tsconfig.json', '--noEmit']],
+  // Playwright only strips the specs' types: check them too.
+  ['typecheck e2e (tsc)', 'npx', ['tsc', '-p', 'e2e']],
   // The TS client types must match the server's OpenAPI schema (Python is the source of truth).
   ['api contract (openapi → TS)', 'node', ['scripts/gen-api.mjs', '--check']],
   ['unit (vitest)', 'npx', ['vitest', 'run', '--config', 'web/vite.config.ts']],
