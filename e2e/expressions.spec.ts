@@ -108,11 +108,11 @@ test('teach, train, perform, reload, export and import a custom expression set',
   const labels = Object.keys(clips);
 
   await page.goto('/');
-  await page.getByTestId('start-camera').click();
-  await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
 
-  // A set with the nine measurements of eq. 5 (the seed's geometric features).
-  await newSet(page, 'Astronaut'); // the default features: eq. 5 + mesh + blendshapes
+  // A set with the default features: eq. 5 + mesh + blendshapes. Its examples are uploaded before
+  // the camera starts, as a performer with clips ready would: the clips' own tracking worker then
+  // has the CPU to itself.
+  await newSet(page, 'Astronaut');
   await expect(page.getByTestId('expressions-message')).toContainText('Set "Astronaut" created');
   await expect(page.getByTestId('expression-neutral')).toBeVisible();
 
@@ -130,6 +130,8 @@ test('teach, train, perform, reload, export and import a custom expression set',
   }
 
   // A take from the camera with the countdown, by keyboard (C) on the selected expression.
+  await page.getByTestId('start-camera').click();
+  await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
   await page.getByTestId('new-expression-name').fill('extra');
   await page.getByTestId('add-expression').click();
   await page.getByTestId('countdown-seconds').fill('1');

@@ -1,7 +1,8 @@
 /**
  * Uploading clips or images as an expression's examples: each file is decoded in the page and
  * every frame is run through a tracking worker of its own (so the live session's smoothing and
- * timestamps are untouched), at 30 frames per second of video, none dropped.
+ * timestamps are untouched), at 30 frames per second of video, none dropped. The worker is kept
+ * between uploads (see clipWorker).
  */
 import { TrackerClient } from '../inference/trackerClient';
 import type { BlockName } from '../features';
@@ -70,6 +71,48 @@ function loadVideo(file: File): Promise<HTMLVideoElement> {
 }
 
 /**
+ * The clip worker stays up between uploads while its configuration is the same: loading the
+ * landmarker takes seconds, and a performer uploads one clip per expression in a row. It goes
+ * after a minute without uploads, or at once when something failed in it.
+ */
+const IDLE_MS = 60_000;
+interface ClipWorker {
+  readonly key: string;
+  readonly tracker: TrackerClient;
+  readonly ready: Promise<number>;
+  /** Last timestamp given: they must increase strictly across uploads too. */
+  clock: number;
+  idle?: ReturnType<typeof setTimeout>;
+}
+let shared: ClipWorker | null = null;
+/** Uploads run one after another on the shared worker. */
+let queue: Promise<unknown> = Promise.resolve();
+
+function drop(w: ClipWorker) {
+  clearTimeout(w.idle);
+  w.tracker.dispose();
+  if (shared === w) shared = null;
+}
+
+async function clipWorker(config: Parameters<TrackerClient['init']>[0]): Promise<ClipWorker> {
+  const key = JSON.stringify(config);
+  if (shared && shared.key !== key) drop(shared);
+  if (!shared) {
+    const tracker = new TrackerClient();
+    shared = { key, tracker, ready: tracker.init(config), clock: 0 };
+  }
+  const w = shared;
+  clearTimeout(w.idle);
+  try {
+    await w.ready;
+  } catch (err) {
+    drop(w);
+    throw err;
+  }
+  return w;
+}
+
+/**
  * Analyse files (videos and/or images) into one recording per file.
  * @throws Error naming the file when a file is neither video nor image or cannot be decoded.
  */
@@ -85,19 +128,31 @@ export async function analyzeFiles(
     }
     if (f.size === 0) throw new Error(`${f.name} is empty`);
   }
-  const tracker = new TrackerClient();
+  const run = queue.then(() => analyzeOnSharedWorker(files, blocks, onProgress, settings));
+  queue = run.catch(() => {});
+  return run;
+}
+
+async function analyzeOnSharedWorker(
+  files: readonly File[],
+  blocks: readonly BlockName[],
+  onProgress: (p: ClipProgress) => void,
+  settings: Settings,
+): Promise<{ file: string; builder: RecordingBuilder }[]> {
+  // A set that reads the cnn block runs face-api's network on every frame, each frame waiting for its own embedding.
+  const cnn = blocks.includes('cnn');
+  const config = trackerConfigFrom({ ...settings, maxFaces: 2, canonicalModel: cnn ? 'face-expression' : 'off' }, featureModeFor(blocks));
+  const worker = await clipWorker({ ...config, canonicalEveryFrame: cnn });
+  const tracker = worker.tracker;
   try {
-    // A set that reads the cnn block runs face-api's network on every frame, each frame waiting for its own embedding.
-    const cnn = blocks.includes('cnn');
-    const config = trackerConfigFrom({ ...settings, maxFaces: 2, canonicalModel: cnn ? 'face-expression' : 'off' }, featureModeFor(blocks));
-    await tracker.init({ ...config, canonicalEveryFrame: cnn });
     const out: { file: string; builder: RecordingBuilder }[] = [];
-    let clock = 0; // strictly increasing timestamps across files, as the landmarker requires
+    let clock = worker.clock; // strictly increasing timestamps across files, as the landmarker requires
     for (let i = 0; i < files.length; i++) {
       const file = files[i];
       const builder = new RecordingBuilder(blocks);
       const report = (inFile: number) => onProgress({ file: file.name, fraction: (i + Math.min(1, inFile)) / files.length });
       report(0);
+      tracker.newSource(); // each file is a source of its own: no smoothing state carried over
       if (file.type.startsWith('image/')) {
         let bitmap: ImageBitmap;
         try {
@@ -128,8 +183,11 @@ export async function analyzeFiles(
       out.push({ file: file.name, builder });
       report(1);
     }
+    worker.clock = clock;
+    worker.idle = setTimeout(() => drop(worker), IDLE_MS);
     return out;
-  } finally {
-    tracker.dispose();
+  } catch (err) {
+    drop(worker); // a frame that failed may have left the worker in any state: start afresh next time
+    throw err;
   }
 }
