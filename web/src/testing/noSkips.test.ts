@@ -61,7 +61,9 @@ describe('playwright: NoSkipReporter', () => {
   fs.mkdirSync(dir, { recursive: true });
   fs.writeFileSync(path.join(dir, 'pw.config.ts'), [
     `import { defineConfig } from '@playwright/test';`,
-    `export default defineConfig({ testDir: '.', workers: 1, reporter: [['list'], [${JSON.stringify(path.join(ROOT, 'e2e', 'noSkipReporter.ts'))}]] });`,
+    // outputDir named: left to itself Playwright writes .last-run.json into the checkout's root.
+    `export default defineConfig({ testDir: '.', outputDir: ${JSON.stringify(path.join(dir, 'results'))}, workers: 1,`,
+    `  reporter: [['list'], [${JSON.stringify(path.join(ROOT, 'e2e', 'noSkipReporter.ts'))}]] });`,
   ].join('\n'));
   fs.writeFileSync(path.join(dir, 'a.spec.ts'), [
     `import { test, expect } from '@playwright/test';`,
