@@ -83,3 +83,8 @@ def test_a_failing_run_keeps_its_failure(tmp_path):
 )
 def test_which_environments_make_skips_fail(env, expected):
     assert skips_fail(env) is expected
+
+
+def test_this_suite_runs_under_the_policy(pytestconfig):
+    # tests/conftest.py must load it, or npm test's pytest would pass with skips.
+    assert pytestconfig.pluginmanager.has_plugin("mimic-skip-policy")
