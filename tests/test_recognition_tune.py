@@ -67,3 +67,16 @@ def test_unknown_variants_are_named(capsys, tmp_path):
     assert tune.main([str(tmp_path / "m.csv"), "--only", "defaults,no such variant"]) == 3
     err = capsys.readouterr().err
     assert "unknown ['no such variant']" in err and "pca_scale unit" in err
+
+
+def test_the_command_prints_the_table_from_an_analyses_folder(workspace, capsys):
+    tmp, clip, analyses, gt = workspace
+    manifest = tmp / "m.csv"
+    _write_manifest(manifest, manifest_rows(gt, clip="clip.mp4", subject="s1"))
+    out = tmp / "tune.json"
+    assert tune.main([str(manifest), "--analyses", str(analyses), "--blocks", "eq5", "--only", "defaults,pca_scale unit",
+                      "--json", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1].split()[-1] == f"{tmp.name}:eq5" and lines[2].startswith("defaults") and lines[3].startswith("pca_scale unit")
+    rows = json.loads(out.read_text())["rows"]
+    assert [r["variant"] for r in rows] == ["defaults", "pca_scale unit"] and rows[0]["testF1"] == pytest.approx(1.0)

@@ -16,7 +16,7 @@ app's coaching panel shows), for the default config.
 Choose on data that no test gate scores: the e2e eval gate scores the astronaut performer, so a
 default may change only for what another performer (or another seed) shows. The analyses come from
 ``npm run eval -- MANIFEST --blocks SETS`` (cached in .cache/eval; this command finds them there
-through scripts/lib/evalCache.mjs and never runs the browser itself).
+through scripts/lib/evalCache.mjs and never runs the browser itself), or from ``--analyses DIR``.
 """
 
 from __future__ import annotations
@@ -154,6 +154,9 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--blocks", default=DEFAULT_SETS, help=f"feature sets, comma-separated (default {DEFAULT_SETS})")
     ap.add_argument("--confusion", action="store_true", help="print each subject's coaching confusion (default config) instead")
     ap.add_argument("--only", default=None, help="comma-separated variant names (default: all)")
+    ap.add_argument("--analyses", type=Path, default=None,
+                    help="a folder of analyses named as `run plan` names them, instead of npm run eval's cache "
+                         "(whose keys change with every build of the web app)")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args(argv)
     try:
@@ -171,9 +174,10 @@ def main(argv: list[str]) -> int:
         with tempfile.TemporaryDirectory(prefix="mimic-tune-") as tmp:
             for i, m in enumerate(args.manifests):
                 plan = run.plan_analyses(parse_manifest(m), [b for _, b in sets], [run.BUILT_IN[run.DEFAULT_NETWORK]])
-                folder = Path(tmp) / str(i)
-                folder.mkdir()
-                link_cached_analyses(m, plan, folder, args.blocks)
+                folder = args.analyses or Path(tmp) / str(i)
+                if args.analyses is None:
+                    folder.mkdir()
+                    link_cached_analyses(m, plan, folder, args.blocks)
                 # Feature set by feature set, so one set's analyses at most are held in memory.
                 for name, blocks in sets:
                     read = _Reader(folder, plan, blocks)
