@@ -64,7 +64,14 @@ class TrainConfig:
     objective: str = "interval_f1"  # or "frame_accuracy"; what the line search maximises
     initial_params: TransitionParams = field(default_factory=TransitionParams)
     min_std: float = 1e-6  # a constant feature gets std 1, so it cannot divide by ~0 at run time
+    # The numbers below ("F1") are mean macro interval F1 on the test takes of performers no test
+    # gate scores (hopper seed 7, hopper and astronaut seed 11: `python -m
+    # recognition.evaluation.tune`), sets handcrafted / hog+lbp / handcrafted+hog+lbp / cnn /
+    # handcrafted+cnn. Three subjects: a difference under ~0.05 is noise.
     # Region selection (eq. 6-8) over the hog / lbp regions, when the schema names those blocks.
+    # Kept for the per-frame cost (the browser computes only the HoG/LBP regions it keeps, and the
+    # projection reads ~2.2k values instead of 17.6k) and as the seed's method, not for accuracy:
+    # without it hog+lbp F1 0.80 vs 0.75 (0.78 vs 0.74 with the handcrafted blocks).
     select_regions: bool = True
     selection_lambda: float = 0.5  # eq. 6's lambda as a fraction of lambda_max (all groups zero)
     selection_iterations: int = 20  # FISTA steps (float32): enough to rank regions, not to converge
@@ -73,21 +80,24 @@ class TrainConfig:
     selection_screen: float = 0.5
     min_regions: int = 16  # kept regions when fewer pass the norm threshold (best norms first)
     # PCA after standardisation when the SVM input would be wider than pca_min_features (schemas
-    # naming their blocks, whose PCA is block-balanced: eq5+mesh+blendshapes went from macro F1
-    # 0.84 to 1.00 on the generated performance) or pca_min_features_plain (any other schema).
+    # naming their blocks, whose PCA is block-balanced) or pca_min_features_plain (any other
+    # schema). Without it: handcrafted F1 0.68 vs 0.70, cnn 0.41 vs 0.56, handcrafted+cnn 0.49 vs
+    # 0.70; hog+lbp 0.83 vs 0.75, but SVMs on ~2.2k selected values train 10x slower (33 vs 3.4 s
+    # CPU on the bench's appearance case), far past the time bar.
     pca_min_features: int = 32
     pca_min_features_plain: int = 256
     pca_components: int = 64  # k at most (and at most frames - 1)
     pca_variance: float = 0.99  # or fewer components when they explain this fraction
     # Each block's standardised columns weighted by 1/sqrt(columns) before the PCA, so a 10-value
     # geometric block is not drowned by 13k appearance values: every block then has a total
-    # variance of about 1.
+    # variance of about 1. Without it: cnn F1 0.39 vs 0.56, handcrafted+cnn 0.42 vs 0.70; the
+    # other sets within 0.01.
     pca_block_balance: bool = True
     # "none": the projected values as they come (with block balance their total variance is about
     # the number of blocks, so the SVM's lambda regularises as on a handful of standardised
-    # features; on the generated performance this beat the alternatives, hog+lbp macro F1 0.98 vs
-    # 0.74 without selection); "unit": scaled to unit variance on average; "whiten": each
-    # component unit variance.
+    # features); "unit": scaled to unit variance on average; "whiten": each component unit
+    # variance. Mean F1 over the five sets: none 0.69, unit 0.64 (better only on the hog+lbp sets,
+    # 0.78-0.79 vs 0.74-0.75; cnn 0.42 vs 0.56), whiten 0.44.
     pca_scale: str = "none"
 
 
