@@ -93,6 +93,18 @@ describe('deriveRig', () => {
     expect(after.jawOpen).toBeCloseTo(0.6, 5);
   });
 
+  it('takes the rest pose from the last 0.4 s only, however few frames a slow machine tracked in it', () => {
+    // Two frames a second: a frown three seconds ago, then the relaxed face.
+    let s = INITIAL_RIG_STATE;
+    const frames = [...Array.from({ length: 8 }, () => face({ bs: { browDownLeft: 0.8 } })), face({ bs: { browDownLeft: 0.1 } })];
+    frames.forEach((f, i) => ([s] = deriveRig(s, f, 500 * (i + 1), ASPECT, raw)));
+    expect(calibrateRest(s, ASPECT).rest!.blendshapes[blendshapeIndex('browDownLeft')]).toBeCloseTo(0.1, 5);
+    // At 30 fps the same window holds the last ten frames, averaged.
+    let fast = INITIAL_RIG_STATE;
+    Array.from({ length: 10 }, (_, i) => face({ bs: { browDownLeft: i < 5 ? 0.2 : 0.4 } })).forEach((f, i) => ([fast] = deriveRig(fast, f, 33 * (i + 1), ASPECT, raw)));
+    expect(calibrateRest(fast, ASPECT).rest!.blendshapes[blendshapeIndex('browDownLeft')]).toBeCloseTo(0.3, 5);
+  });
+
   it('refuses to calibrate before any face was tracked, with a message', () => {
     expect(() => calibrateRest(INITIAL_RIG_STATE, ASPECT)).toThrow(/No face/);
   });

@@ -53,13 +53,18 @@ export const DEFAULT_RIG_SETTINGS: RigSettings = {
   eyeTrackingMaxYawRad: 0.6,
 };
 
-/** Frames averaged when the performer sets the rest pose (≈ 0.3 s at 30 fps). */
+/** Frames averaged when the performer sets the rest pose (≈ 0.3 s at 30 fps)… */
 export const REST_WINDOW_FRAMES = 10;
+/**
+ * …but only those of the last REST_WINDOW_MS: on a machine that tracks 2-3 frames a second, ten
+ * frames reach back 3-5 s, into whatever the face did before the performer relaxed it.
+ */
+export const REST_WINDOW_MS = 400;
 
 export interface RigState {
   readonly rest: RestPose | null;
-  /** Recent raw faces, newest last, for rest-pose averaging. */
-  readonly recent: readonly TrackedFace[];
+  /** Recent raw faces with their timestamps, newest last, for rest-pose averaging. */
+  readonly recent: readonly { readonly face: TrackedFace; readonly timestampMs: number }[];
   readonly channels: OneEuroVectorState | null;
   readonly landmarks: OneEuroVectorState | null;
   /** Auto-blink clock: time the next blink starts, ms. */
@@ -139,9 +144,15 @@ export function restPoseFrom(faces: readonly TrackedFace[], aspect: number, cali
   };
 }
 
-/** Set the rest pose from the last REST_WINDOW_FRAMES tracked frames. */
+/** The faces the rest pose averages: the last REST_WINDOW_FRAMES, within REST_WINDOW_MS of the newest. */
+export function restWindow(recent: RigState['recent']): TrackedFace[] {
+  const newest = recent.length ? recent[recent.length - 1].timestampMs : 0;
+  return recent.filter((r) => newest - r.timestampMs <= REST_WINDOW_MS).map((r) => r.face);
+}
+
+/** Set the rest pose from the last frames (restWindow). */
 export function calibrateRest(state: RigState, sourceAspect: number): RigState {
-  return { ...state, rest: restPoseFrom(state.recent, sourceAspect, true), channels: null };
+  return { ...state, rest: restPoseFrom(restWindow(state.recent), sourceAspect, true), channels: null };
 }
 
 /** Forget the performer's rest pose; defaults come back from the next frames. */
@@ -251,7 +262,7 @@ export function deriveRig(
     return [{ ...state, nextBlinkMs, blinkSeed, last: rig }, rig];
   }
 
-  const recent = [...state.recent.slice(-(REST_WINDOW_FRAMES - 1)), face];
+  const recent = [...state.recent.slice(-(REST_WINDOW_FRAMES - 1)), { face, timestampMs }];
   // Until the performer sets a rest pose, the first frames define head position and size only;
   // their blendshapes are not trusted as "rest" (the performer may not be at rest yet).
   const rest =
