@@ -75,12 +75,20 @@ test('semantic face: live landmarks, identity panel, demos, face data with conse
   await page.getByTestId('start-camera').click();
   await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
   await expect(face(page)).toHaveAttribute('data-expression-from', 'landmarks');
+  // The face decodes in a worker of its own and skips frames when busy: pair each decoded mesh
+  // (data-rig-ms: the frame it came from) with that frame's own jawOpen score.
   await page.evaluate(() => {
-    const w = window as unknown as { __samples: unknown[] };
+    const w = window as unknown as { __jaw: Record<string, number>; __samples: Sample[] };
+    w.__jaw = {};
     w.__samples = [];
+    let lastRigMs = '';
     window.mimic!.onRendered((r) => {
+      if (r.blendshapes) w.__jaw[String(r.timestampMs)] = r.blendshapes[25];
       const m = document.querySelector('[data-testid="mesh-character"]');
-      w.__samples.push({ timestampMs: r.timestampMs, jawBlendshape: r.blendshapes ? r.blendshapes[25] : null, lipGapMm: Number(m?.getAttribute('data-lip-gap-mm') ?? 'NaN') });
+      const rigMs = m?.getAttribute('data-rig-ms') ?? '';
+      if (!rigMs || rigMs === lastRigMs || !(rigMs in w.__jaw)) return;
+      lastRigMs = rigMs;
+      w.__samples.push({ timestampMs: Number(rigMs), jawBlendshape: w.__jaw[rigMs], lipGapMm: Number(m?.getAttribute('data-lip-gap-mm') ?? 'NaN') });
     });
   });
   const tracked = async () => (await page.evaluate(() => (window as unknown as { __samples: Sample[] }).__samples)).filter((s) => s.jawBlendshape !== null && Number.isFinite(s.lipGapMm));

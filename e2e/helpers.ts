@@ -3,6 +3,7 @@ import type { Page, TestInfo } from '@playwright/test';
 import fs from 'node:fs';
 import path from 'node:path';
 import { PNG } from 'pngjs';
+import { blendshapeIndex, type BlendshapeName } from '../web/src/geometry/blendshapes';
 
 export const ROOT = path.resolve(import.meta.dirname, '..');
 export const FIXTURES = path.join(ROOT, '.cache', 'fixtures');
@@ -132,4 +133,34 @@ export async function whileProgressing(page: Page, what: string, done: () => Pro
     }
     await page.waitForTimeout(200);
   }
+}
+
+/** The landmarker's own scores of a face at rest: nothing but blinks above these. */
+const AT_REST: Partial<Record<BlendshapeName, number>> = {
+  jawOpen: 0.05, mouthLeft: 0.05, mouthRight: 0.05, browDownLeft: 0.1, browDownRight: 0.1, browInnerUp: 0.1, browOuterUpLeft: 0.1, browOuterUpRight: 0.1,
+};
+
+/**
+ * Wait until the landmarker sees the performer at rest on `frames` rendered frames in a row (the
+ * fake camera loops a performance; a rest pose must be taken between expressions, not in one).
+ */
+export async function waitForRestingFace(page: Page, frames = 2, timeoutMs = 180_000): Promise<void> {
+  const limits = Object.entries(AT_REST).map(([name, max]) => [blendshapeIndex(name as BlendshapeName), max] as const);
+  await page.evaluate(
+    ({ limits, frames, timeoutMs }) =>
+      new Promise<void>((resolve, reject) => {
+        let run = 0;
+        const timer = setTimeout(() => (stop(), reject(new Error(`no resting face on ${frames} frames in a row within ${timeoutMs / 1000} s`))), timeoutMs);
+        const stop = window.mimic!.onRendered((r) => {
+          const bs = r.blendshapes;
+          run = bs && limits.every(([i, max]) => bs[i] < max) ? run + 1 : 0;
+          if (run >= frames) {
+            clearTimeout(timer);
+            stop();
+            resolve();
+          }
+        });
+      }),
+    { limits, frames, timeoutMs },
+  );
 }

@@ -6,7 +6,7 @@
  */
 import { expect, test } from '@playwright/test';
 import fs from 'node:fs';
-import { attachPng, coverage, diffRatio, outsideRequests, watchPage } from './helpers';
+import { attachPng, coverage, diffRatio, outsideRequests, waitForRestingFace, watchPage } from './helpers';
 
 /** BLENDSHAPE_NAMES index of jawOpen (web/src/geometry/blendshapes.ts). */
 const JAW_OPEN = 25;
@@ -44,13 +44,9 @@ test('live puppeteering from the fake camera, fully offline', async ({ page }, t
   await expect(page.getByTestId('status')).toHaveAttribute('data-state', 'tracking');
   await expect(page.getByTestId('face-count')).toHaveAttribute('data-count', '1');
   // Take a relaxed face as the rest pose, as a performer would, so that only changes from it drive
-  // the characters: wait until the landmarker itself sees the jaw closed (the clip talks and
-  // blinks between expressions), then press R.
-  await page.waitForFunction(
-    ({ index, closed }) => ((window.mimic!.lastResult() as { blendshapes: number[] | null } | null)?.blendshapes?.[index] ?? 1) < closed,
-    { index: JAW_OPEN, closed: JAW_CLOSED },
-    { timeout: 120_000 },
-  );
+  // the characters: wait until the landmarker itself sees the face at rest (the clip loops a
+  // performance), then press R.
+  await waitForRestingFace(page);
   await page.keyboard.press('r');
   await expect(page.getByTestId('notice')).toContainText('Rest pose set');
 

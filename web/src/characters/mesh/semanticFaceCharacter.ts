@@ -59,7 +59,9 @@ class SemanticFaceCharacter implements Character {
   private decoded = 0;
   private lastTimings: DecodedFace['timings'] | null = null;
   private expressionFrom: 'landmarks' | 'blendshapes' | 'sliders' = 'landmarks';
-  private readonly onFace = (f: DecodedFace) => this.showFace(f);
+  private readonly onFace = (f: DecodedFace) => this.showFace(f, null);
+  /** Timestamp of the rig frame whose landmarks the face on screen was decoded from (data-rig-ms). */
+  private shownRigMs: number | null = null;
   private readonly client: FaceModelClient;
   private readonly store: ControlsStore;
 
@@ -179,7 +181,9 @@ class SemanticFaceCharacter implements Character {
       this.expressionFrom = 'blendshapes';
       source = { kind: 'weights', weights: Float32Array.from(BLENDSHAPE_NAMES, (n) => rig.blendshapes[n]) };
     }
-    this.client.offerLive(source, this.onFace);
+    // The decode is asynchronous and skips frames when busy: remember which frame each face came from.
+    const rigMs = rig.timestampMs;
+    this.client.offerLive(source, (f) => this.showFace(f, rigMs));
   }
 
   private setMirrored(mirrored: boolean): void {
@@ -190,9 +194,10 @@ class SemanticFaceCharacter implements Character {
     }
   }
 
-  private showFace(f: DecodedFace): void {
+  private showFace(f: DecodedFace, rigMs: number | null): void {
     if (!this.stage || !this.info) return;
     this.decoded++;
+    this.pendingRigMs = rigMs;
     this.lastTimings = f.timings;
     if (this.controls.drive === 'live' && this.expressionFrom !== 'sliders') this.lastLiveCode = f.zExp;
     // Drawn in the next animation frame with the page's other drawing, once even if two faces land in it.
@@ -202,11 +207,14 @@ class SemanticFaceCharacter implements Character {
   }
 
   private pendingFace: Float32Array | null = null;
+  private pendingRigMs: number | null = null;
   private raf = 0;
   private readonly drawPending = () => {
     const v = this.pendingFace;
     this.pendingFace = null;
-    if (v) this.showVertices(v);
+    if (!v) return;
+    this.shownRigMs = this.pendingRigMs;
+    this.showVertices(v);
   };
 
   private showVertices(v: Float32Array): void {
@@ -229,6 +237,7 @@ class SemanticFaceCharacter implements Character {
     if (!stage) return;
     stage.setNumberAttr('jaw-open', this.metrics.jawOpen);
     stage.setNumberAttr('lip-gap-mm', this.metrics.lipGapMm);
+    stage.setAttr('rig-ms', this.shownRigMs === null ? '' : String(this.shownRigMs));
     stage.setNumberAttr('width-cm', this.metrics.widthCm);
     stage.setNumberAttr('height-cm', this.metrics.heightCm);
     stage.setAttr('vertex-hash', this.hash);
