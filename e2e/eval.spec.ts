@@ -24,23 +24,32 @@ async function runEval(args: string[], testInfo: TestInfo, name: string) {
   return { stdout: r.stdout, report: JSON.parse(fs.readFileSync(out, 'utf8')) };
 }
 
-test('custom expressions: a set trained on the astronaut\'s training take finds the performances of her test takes', async ({}, testInfo) => {
+test('custom expressions: a set trained on the astronaut\'s training take finds the performances of her first test take', async ({}, testInfo) => {
   test.setTimeout(1_200_000);
-  const manifest = path.join(FIXTURES, 'performers', 'astronaut', 'eval_manifest.csv');
+  // The astronaut's manifest without its second test take: test1 holds every expression at each
+  // of the three intensities (mixed speeds), and its analysis is the one batch.spec.ts makes, so
+  // the suite analyses only the 16 s training take for this test. `npm run eval` on the whole
+  // manifest (both test takes) is the number the notes report.
+  const full = path.join(FIXTURES, 'performers', 'astronaut', 'eval_manifest.csv');
+  const [header, ...rows] = fs.readFileSync(full, 'utf8').trim().split('\n');
+  const manifest = testInfo.outputPath('eval_manifest.test1.csv');
+  const absolute = (row: string) => `${path.join(path.dirname(full), row.slice(0, row.indexOf(',')))}${row.slice(row.indexOf(','))}`;
+  fs.writeFileSync(manifest, `${[header, ...rows.filter((r) => !r.startsWith('test2.mp4,')).map(absolute)].join('\n')}\n`);
   const { report } = await runEval([manifest, '--blocks', 'eq5'], testInfo, 'custom');
   expect(Object.keys(report.per_subject)).toEqual(['astronaut']);
   expect(report.per_subject.astronaut.recogniser).toBe('custom');
-  // Six expressions, each performed six times across the two test takes (3 intensities x 2 speeds).
+  // Six expressions, each performed three times in the test take (intensities 0.5, 0.75, 1.0).
   expect(Object.keys(report.overall.per_label).sort()).toEqual(['brows_down', 'brows_up', 'jaw_open', 'mouth_left', 'mouth_right', 'smile']);
-  expect(report.overall.pooled.ground_truth).toBe(36);
-  // Measured at macro F1 0.71, recall 0.78, C-Ratio 0.47 (pooled 28 of 36 found, 45 detections; most false
-  // alarms are jaw_open during the talking) with eq. 5 alone on this fixture: intensities down to 0.5,
-  // fast performances, blinks and talking between. The bars sit 0.1-0.2 below, so they catch a real
-  // regression, not the last digit.
+  expect(report.overall.pooled.ground_truth).toBe(18);
+  // Measured at macro F1 0.73, recall 0.83, C-Ratio 0.56 (pooled: 15 of 18 found, 25 detections;
+  // most false alarms are jaw_open during the talking) with eq. 5 alone on this take: intensities
+  // down to 0.5, fast performances, blinks and talking between. The bars sit 0.1-0.2 below (a
+  // C-Ratio of 0.75 is about three more false intervals), so they catch a real regression, not the
+  // last digit. Batch analyses are deterministic: the same code gives the same numbers.
   const macro = report.overall.macro;
   expect(macro.f1).toBeGreaterThanOrEqual(0.6);
   expect(macro.recall).toBeGreaterThanOrEqual(0.65);
-  expect(macro.c_ratio).toBeLessThanOrEqual(0.65);
+  expect(macro.c_ratio).toBeLessThanOrEqual(0.75);
 });
 
 test('--compare-canonical prints face-api and fer side by side on the generated faces', async ({}, testInfo) => {
