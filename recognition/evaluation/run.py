@@ -298,6 +298,17 @@ def _first(values: list):
     return values[0] if values else None
 
 
+def score_custom_subject(subject: Subject, read, blocks: tuple[str, ...], config: TrainConfig):
+    """(the subject's result, its trained model): a set trained from the train rows with the real
+    training code, then decoded on the test rows as the browser decodes. ``read(path)`` gives a
+    media file's Analysis. The one path for custom subjects (``score`` and the tuning command)."""
+    recordings, _ = _train_recordings(subject, read)
+    model = _train(subject, recordings, blocks, config)
+    videos, images = _predictions(subject, read, lambda a: decode_video(model, a.times, a.features),
+                                  lambda a: decide_image(model, _first(a.features)))
+    return evaluate_subject(subject, videos, images), model
+
+
 def score(
     manifest_path: Path,
     analyses: Path,
@@ -322,11 +333,7 @@ def score(
         if kind == "custom":
             def read(p: Path) -> Analysis:
                 return load_analysis(analyses / plan.features_from[p.resolve()], blocks)
-            recordings, _ = _train_recordings(subject, read)
-            model = _train(subject, recordings, blocks, config)
-            videos, images = _predictions(subject, read, lambda a: decode_video(model, a.times, a.features),
-                                          lambda a: decide_image(model, _first(a.features)))
-            results.append(evaluate_subject(subject, videos, images))
+            results.append(score_custom_subject(subject, read, blocks, config)[0])
         elif kind == "canonical":
             def read(p: Path) -> Analysis:
                 return load_analysis(analyses / plan.network_file(p.resolve(), network), None, network)

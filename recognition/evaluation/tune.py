@@ -34,7 +34,7 @@ from recognition.classify.train import TrainConfig
 
 from . import run
 from .manifest import ManifestError, parse_manifest
-from .report import build_report, evaluate_subject
+from .report import build_report
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -110,11 +110,8 @@ def score_custom(manifest_path: Path, read: _Reader, config: TrainConfig):
     for subject in manifest.subjects:
         if run.subject_kind(subject) != "custom":
             raise run.EvalError(f"subject {subject.name} has no custom train rows: tune compares custom training only")
-        recordings, _ = run._train_recordings(subject, read)
-        model = run._train(subject, recordings, read.blocks, config)
-        videos, images = run._predictions(subject, read, lambda a: run.decode_video(model, a.times, a.features),
-                                          lambda a: run.decide_image(model, run._first(a.features)))
-        results.append(evaluate_subject(subject, videos, images))
+        result, model = run.score_custom_subject(subject, read, read.blocks, config)
+        results.append(result)
         trained.append({"subject": subject.name, "labels": list(model.labels), **model.trained_with})
     return build_report(results, manifest), trained
 
