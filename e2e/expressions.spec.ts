@@ -5,11 +5,11 @@
  * watch the live label follow the performance on the fake camera while the cutout swaps to the
  * bound artwork, reload (set and model come back), export the set and import it again.
  */
-import { expect, test, type Page } from '@playwright/test';
+import { expect, test, type Page, type TestInfo } from '@playwright/test';
 import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
-import { framesProcessed, groundTruth, outsideRequests, ROOT, takeInfo, takeVideo, watchPage } from './helpers';
+import { framesProcessed, groundTruth, outsideRequests, pairDrawnWithTake, recordTakeWatchingExpressions, ROOT, takeInfo, takeVideo, watchPage, type DrawnFrame } from './helpers';
 
 const TRAIN_S = 1.5;
 /** The performance the trained set must recognise (a test take: other intensities and speeds than it learnt from), played as a video file. */
@@ -46,6 +46,28 @@ async function newSet(page: Page, name: string, features?: string) {
   await page.getByTestId('new-set-name').fill(name);
   if (features) await page.getByTestId('new-set-features').selectOption(features);
   await page.getByTestId('create-set').click();
+}
+
+/** Frames a take must hold for the agreement check (a count: the same proof on any machine). */
+const AGREEMENT_FRAMES = 45;
+
+/**
+ * Record a take while watching every drawn frame, then check that the three places a performer
+ * reads the expression agree frame by frame: the plot's label, the take's recorded label, and the
+ * cutout's pose (one pose per label). Returns the decision's sources seen on the paired frames.
+ */
+async function expectOneExpressionEverywhere(page: Page, testInfo: TestInfo, name: string): Promise<string[]> {
+  const { drawn, take } = await recordTakeWatchingExpressions(page, AGREEMENT_FRAMES);
+  const pairs = pairDrawnWithTake(drawn, take).filter((p) => p.drawn.source === 'custom' || p.drawn.source === 'blend');
+  testInfo.attach(`${name}-agreement.json`, { body: JSON.stringify({ drawn: drawn.length, stored: take.frames.length, paired: pairs.length, pairs: pairs.map((p) => ({ ...p.drawn, stored: p.stored.label })) }, null, 2), contentType: 'application/json' });
+  // Most drawn frames of the take pair with a stored frame (the rest fall outside it).
+  expect(pairs.length, 'drawn frames of the take that pair with a stored frame').toBeGreaterThan(AGREEMENT_FRAMES / 3);
+  const mismatches = pairs.filter((p) => p.stored.label !== p.drawn.label || p.drawn.plot !== p.drawn.label);
+  expect(mismatches.map((p) => `${p.drawn.t.toFixed(1)} ms: decided ${p.drawn.label}, plotted ${p.drawn.plot}, recorded ${p.stored.label}`)).toEqual([]);
+  const poses = new Map<string, Set<string>>();
+  for (const d of drawn.filter((x: DrawnFrame) => x.source === 'custom' || x.source === 'blend')) (poses.get(d.label) ?? poses.set(d.label, new Set()).get(d.label)!).add(d.pose);
+  for (const [label, set] of poses) expect([...set], `cutout poses while "${label}" was decided`).toHaveLength(1);
+  return [...new Set(pairs.map((p) => p.drawn.source))];
 }
 
 async function framesOf(page: Page, label: string): Promise<number> {
@@ -176,6 +198,8 @@ test('teach, train, perform, reload, export and import a custom expression set',
   expect(watched.seen.sort()).toEqual([...labels].sort());
   expect(watched.poseWhile.smile).toContain('surprise');
   expect(watched.poseWhile.neutral).not.toContain('surprise');
+  // The cutout, the plot and a take recorded now show the same expression on every frame.
+  await expectOneExpressionEverywhere(page, testInfo, 'custom-set');
 
   // Reopening the page restores the set and its trained model, and recognition runs again.
   await page.reload();
@@ -261,5 +285,7 @@ test('"Teach Mimic your face": seven prompted takes, trained, then blended with 
   await expect(page.getByTestId('model-message')).toContainText('Recognising 6 expressions');
   await expect(page.getByTestId('canonical-status')).toHaveCount(0);
   await expect(page.getByTestId('canonical-panel')).toHaveAttribute('data-label', /.+/);
+  // Blended decisions too: the cutout, the plot and a take show the same expression on every frame.
+  expect(await expectOneExpressionEverywhere(page, testInfo, 'calibration')).toContain('blend');
   expect(consoleErrors).toEqual([]);
 });

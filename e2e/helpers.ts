@@ -164,3 +164,89 @@ export async function waitForRestingFace(page: Page, frames = 2, timeoutMs = 180
     { limits, frames, timeoutMs },
   );
 }
+
+/** One drawn frame as a performer sees it: the decided expression, the plot's label, the cutout's pose. */
+export interface DrawnFrame {
+  readonly t: number;
+  readonly label: string;
+  readonly source: string;
+  readonly plot: string | null;
+  readonly pose: string;
+}
+
+interface StoredTake {
+  readonly frames: { readonly tMs: number; readonly label: string | null; readonly canonical: { readonly label: string } | null }[];
+}
+
+/**
+ * Record a take with O … O (at least `minFrames` frames: a count, so it means the same on any
+ * machine) while noting every drawn frame; returns the drawn frames and the take as the server stored it.
+ */
+export async function recordTakeWatchingExpressions(page: Page, minFrames: number): Promise<{ drawn: DrawnFrame[]; take: StoredTake; takeId: number }> {
+  await page.evaluate(() => {
+    const drawn: DrawnFrame[] = [];
+    const w = window as unknown as { __drawn: DrawnFrame[]; __stopDrawn: () => void };
+    w.__drawn = drawn;
+    w.__stopDrawn = window.mimic!.onRendered((r) => {
+      const plot = document.querySelector('[data-testid="expressions-panel"] [data-testid="current-label"]')?.getAttribute('data-label') ?? null;
+      const pose = document.querySelector('[data-testid="cutout-character"]')?.getAttribute('data-pose') ?? '';
+      drawn.push({ t: r.timestampMs, label: r.expression.label, source: r.expression.source, plot, pose });
+    });
+  });
+  // Shortcuts are ignored while a form field has the focus.
+  await page.evaluate(() => (document.activeElement as HTMLElement | null)?.blur());
+  await page.keyboard.press('o');
+  await expectAttribute(page, 'takes-panel', 'data-mode', 'recording');
+  const clockFrames = async () => Number(await page.getByTestId('take-clock').locator('span').getAttribute('data-frames'));
+  await whileProgressing(page, `a take of ${minFrames} frames`, async () => (await clockFrames()) > minFrames, clockFrames);
+  await page.keyboard.press('o');
+  const editor = page.getByTestId('take-editor');
+  await editor.waitFor({ state: 'visible', timeout: 120_000 });
+  const takeId = Number(await editor.getAttribute('data-take-id'));
+  const drawn = await page.evaluate(() => {
+    const w = window as unknown as { __drawn: DrawnFrame[]; __stopDrawn: () => void };
+    w.__stopDrawn();
+    return w.__drawn;
+  });
+  const res = await page.request.get(`/api/takes/${takeId}`);
+  if (!res.ok()) throw new Error(`/api/takes/${takeId}: ${res.status()} ${await res.text()}`);
+  return { drawn, take: (await res.json()) as StoredTake, takeId };
+}
+
+async function expectAttribute(page: Page, testId: string, name: string, value: string, timeoutMs = 60_000): Promise<void> {
+  await page.waitForFunction(({ testId, name, value }) => document.querySelector(`[data-testid="${testId}"]`)?.getAttribute(name) === value, { testId, name, value }, { timeout: timeoutMs });
+}
+
+/**
+ * Pair each drawn frame with the take's frame of the same result. The take stores times relative
+ * to its first frame (rounded to 1e-5 ms), the drawn frames the pipeline's absolute timestamps: the
+ * offset is the one under which the most drawn frames land on a stored time.
+ */
+export function pairDrawnWithTake(drawn: readonly DrawnFrame[], take: StoredTake): { drawn: DrawnFrame; stored: StoredTake['frames'][number] }[] {
+  const times = take.frames.map((f) => f.tMs);
+  const at = (t: number) => {
+    let lo = 0;
+    let hi = times.length - 1;
+    while (lo < hi) {
+      const mid = (lo + hi) >> 1;
+      if (times[mid] < t) lo = mid + 1;
+      else hi = mid;
+    }
+    for (const i of [lo - 1, lo]) if (i >= 0 && Math.abs(times[i] - t) < 1e-3) return i;
+    return -1;
+  };
+  let best: { drawn: DrawnFrame; stored: StoredTake['frames'][number] }[] = [];
+  // The first drawn frame of the take is one of its first few (the render loop may skip results).
+  for (const d of drawn) {
+    for (const j of [0, 1, 2, 3, 4, 5]) {
+      if (j >= times.length) break;
+      const offset = d.t - times[j];
+      const pairs = drawn.flatMap((x) => {
+        const i = at(x.t - offset);
+        return i >= 0 ? [{ drawn: x, stored: take.frames[i] }] : [];
+      });
+      if (pairs.length > best.length) best = pairs;
+    }
+  }
+  return best;
+}

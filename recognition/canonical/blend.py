@@ -1,4 +1,4 @@
-"""The blended decision of "Teach Mimic your face" (web/src/expressions/calibration.ts blendWithCanonical).
+"""The blended decision of "Teach Mimic your face" (web/src/classify/decision.ts blendWithCanonical).
 
 Per label of the personal set: custom^(1−w) · canonical^w, a product of experts, renormalised,
 over the labels the canonical network also knows; a label it does not know keeps the custom
@@ -13,10 +13,12 @@ import numpy as np
 
 from .labels import canonical_name
 
-__all__ = ["CANONICAL_PRIOR_WEIGHT", "blend_with_canonical"]
+__all__ = ["BLEND_THRESHOLD", "CANONICAL_PRIOR_WEIGHT", "blend_with_canonical"]
 
 #: The app's fixed weight of the canonical network's posterior against the personal set's.
 CANONICAL_PRIOR_WEIGHT = 0.35
+#: A blended label other than neutral must clear this posterior.
+BLEND_THRESHOLD = 0.5
 _FLOOR = 1e-9
 
 
@@ -26,7 +28,7 @@ def blend_with_canonical(
     canonical_labels: Sequence[str],
     canonical_posterior,
     weight: float = CANONICAL_PRIOR_WEIGHT,
-    threshold: float = 0.5,
+    threshold: float = BLEND_THRESHOLD,
 ) -> tuple[np.ndarray, str]:
     """(blended posterior in the custom label order, label): the top label when it clears
     ``threshold`` and is not neutral, else the set's neutral (its first label when it has none)."""

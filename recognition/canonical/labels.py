@@ -1,4 +1,4 @@
-"""The seven canonical expressions in the app's order, and their synonyms (web/src/canonical/labels.ts).
+"""The seven canonical expressions in the app's order, and their synonyms (web/src/classify/canonicalLabels.ts).
 
 The order is the app's, neutral first as the HMM requires; recognition.evaluation.labels keeps the
 same seven sorted, for reports. The synonyms here are the app's (they name network outputs and

@@ -15,14 +15,13 @@ Match: |actual − expected| ≤ abs + rel·|expected|; labels exactly.
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..vectors_file import render, vectors_main
 from .blend import blend_with_canonical
 from .labels import CANONICAL_LABELS, canonical_name
 from .smoothing import CANONICAL_HMM, initial_canonical_smoother, smooth_canonical
@@ -156,37 +155,8 @@ def build_vectors() -> dict[str, Any]:
     }
 
 
-def render(doc: dict[str, Any]) -> str:
-    """Fixed layout: one line per top-level field and per case, for readable diffs."""
-    lines = ["{"]
-    keys = list(doc)
-    for i, k in enumerate(keys):
-        sep = "," if i < len(keys) - 1 else ""
-        v = doc[k]
-        if isinstance(v, list) and v and isinstance(v[0], dict):
-            lines.append(f"{json.dumps(k)}:[")
-            lines += [json.dumps(c, separators=(",", ":")) + ("," if j < len(v) - 1 else "") for j, c in enumerate(v)]
-            lines.append(f"]{sep}")
-        else:
-            lines.append(f"{json.dumps(k)}:{json.dumps(v, separators=(',', ':'))}{sep}")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
-
-
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog=GENERATOR, description=__doc__.split("\n\n")[0])
-    ap.add_argument("--check", action="store_true", help="only compare with the committed file")
-    args = ap.parse_args(argv)
-    text = render(build_vectors())
-    if args.check:
-        if not OUTPUT.exists() or OUTPUT.read_text() != text:
-            print(f"{OUTPUT} differs from a regeneration: run {GENERATOR}", file=sys.stderr)
-            return 1
-        print(f"{OUTPUT} is up to date")
-        return 0
-    OUTPUT.write_text(text)
-    print(OUTPUT)
-    return 0
+    return vectors_main(argv, generator=GENERATOR, output=OUTPUT, build=build_vectors, description=__doc__.split("\n\n")[0])
 
 
 if __name__ == "__main__":

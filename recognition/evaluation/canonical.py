@@ -5,8 +5,8 @@
   image is one frame, decided without smoothing: the arg-max if it clears 0.5, else neutral.
 - Blended (train rows labelled only with canonical expressions, as "Teach Mimic your face" records
   them): the personal set's smoothed posterior × the network's smoothed posterior, the product of
-  experts of web/src/app/liveSession.ts (``blend_with_canonical`` at the blend's default threshold
-  0.5). A frame whose face has no network answer falls back to the set's own label, as the app
+  experts of the app's expression decision (recognition.classify.decision, at the blend's default
+  threshold 0.5). A frame whose face has no network answer falls back to the set's own label, as the app
   does. A still: the set's unsmoothed posterior (softmax of its ensembles) × the raw probabilities.
 - The weight W: by cross-validation on the train rows (``fit_blend_weight``): the personal set's
   held-out scores (recognition.classify.train.cross_validated_scores), smoothed by the trained
@@ -26,7 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from recognition.canonical.blend import CANONICAL_PRIOR_WEIGHT, blend_with_canonical
+from recognition.canonical.blend import CANONICAL_PRIOR_WEIGHT
+from recognition.classify.decision import DecisionSettings, DecisionState, RecogniserAnswer, decide_expression
 from recognition.canonical.labels import CANONICAL_LABELS
 from recognition.canonical.smoothing import decide_canonical_frame, initial_canonical_smoother, smooth_canonical
 from recognition.classify.ensemble import initial_ensemble_state, score_ensembles
@@ -61,15 +62,18 @@ Probabilities = np.ndarray | None
 
 
 def decode_canonical_video(probabilities: Sequence[Probabilities]) -> list[str | None]:
-    """Smoothed labels frame by frame; a frame without a face (None) decides nothing and keeps the state."""
+    """Smoothed labels frame by frame, through the expression decision as the app runs it without a
+    set; a frame without a face (None) decides nothing and keeps the state."""
     s = initial_canonical_smoother()
+    decision = DecisionState()
     out: list[str | None] = []
     for p in probabilities:
         if p is None:
             out.append(None)
             continue
-        s, _, label = smooth_canonical(s, p)
-        out.append(label)
+        s, posterior, label = smooth_canonical(s, p)
+        decision, e = decide_expression(decision, True, None, RecogniserAnswer.of(CANONICAL_LABELS, posterior, label))
+        out.append(e.label)
     return out
 
 
@@ -87,6 +91,8 @@ def decode_blended_video(
         raise ValueError(f"{len(features)} feature frames but {len(probabilities)} probability frames")
     rs = initial_recognizer_state(model)
     cs = initial_canonical_smoother()
+    decision = DecisionState()
+    settings = DecisionSettings(blend_canonical=True, canonical_weight=weight)
     a = transition_matrix(model.hmm.params, model.n_labels)
     out: list[str | None] = []
     for x, p in zip(features, probabilities):
@@ -94,11 +100,12 @@ def decode_blended_video(
             out.append(None)
             continue
         rs, r = recognize_step(model, rs, x, a)
-        if p is None:
-            out.append(r.label)
-            continue
-        cs, posterior, _ = smooth_canonical(cs, p)
-        out.append(blend_with_canonical(model.labels, r.posterior, CANONICAL_LABELS, posterior, weight)[1])
+        network = None
+        if p is not None:
+            cs, posterior, label = smooth_canonical(cs, p)
+            network = RecogniserAnswer.of(CANONICAL_LABELS, posterior, label)
+        decision, e = decide_expression(decision, True, RecogniserAnswer.of(model.labels, r.posterior, r.label), network, settings)
+        out.append(e.label)
     return out
 
 
@@ -108,9 +115,10 @@ def decide_blended_image(model: ExpressionModel, x: np.ndarray | None, p: Probab
         return None
     scores, _ = score_ensembles(model, initial_ensemble_state(model), x)
     custom = emission_probabilities(scores, model.hmm.temperature)
-    if p is None:
-        return model.labels[decode_label(custom, model.hmm.thresholds)]
-    return blend_with_canonical(model.labels, custom, CANONICAL_LABELS, p, weight)[1]
+    own = RecogniserAnswer.of(model.labels, custom, model.labels[decode_label(custom, model.hmm.thresholds)])
+    network = None if p is None else RecogniserAnswer.of(CANONICAL_LABELS, p, decide_canonical_frame(p))
+    settings = DecisionSettings(blend_canonical=True, canonical_weight=weight)
+    return decide_expression(DecisionState(), True, own, network, settings)[1].label
 
 
 @dataclass(frozen=True)
@@ -168,27 +176,29 @@ def fit_blend_weight(
         raise ValueError("the cross-validation does not say which frames it held out (ScoredSequence.frames); "
                          "update recognition.classify.train")
     a = transition_matrix(model.hmm.params, model.n_labels)
-    played = []  # per sequence: (custom posteriors, canonical posteriors or None, custom labels, truth labels)
+    played = []  # per sequence: (the set's answers, the network's answers or None, truth labels)
     for s in seqs:
         hs, cs = initial_hmm_state(model.n_labels), initial_canonical_smoother()
-        custom, canonical, own = [], [], []
+        custom, canonical = [], []
         for scores, f in zip(s.scores, s.frames):
             hs, i = hmm_step(model.hmm, a, hs, scores)
-            custom.append(hs.posterior)
-            own.append(model.labels[i])
+            custom.append(RecogniserAnswer.of(model.labels, hs.posterior, model.labels[i]))
             p = probabilities[int(f)]
             if p is None:
                 canonical.append(None)
             else:
-                cs, post, _ = smooth_canonical(cs, p)
-                canonical.append(post)
-        played.append((custom, canonical, own, [model.labels[int(k)] for k in s.truth]))
+                cs, post, label = smooth_canonical(cs, p)
+                canonical.append(RecogniserAnswer.of(CANONICAL_LABELS, post, label))
+        played.append((custom, canonical, [model.labels[int(k)] for k in s.truth]))
     curve = []
     for w in grid:
         counts, right, total = IntervalCounts(), 0, 0
-        for custom, canonical, own, truth in played:
-            decoded = [o if c is None else blend_with_canonical(model.labels, pc, CANONICAL_LABELS, c, w)[1]
-                       for pc, c, o in zip(custom, canonical, own)]
+        settings = DecisionSettings(blend_canonical=True, canonical_weight=float(w))
+        for custom, canonical, truth in played:
+            decision, decoded = DecisionState(), []
+            for rc, cn in zip(custom, canonical):
+                decision, e = decide_expression(decision, True, rc, cn, settings)
+                decoded.append(e.label)
             counts = counts + _interval_counts(decoded, truth)
             right += sum(d == t for d, t in zip(decoded, truth))
             total += len(truth)

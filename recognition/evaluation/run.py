@@ -45,6 +45,7 @@ from recognition.canonical.blend import CANONICAL_PRIOR_WEIGHT
 from recognition.canonical.labels import CANONICAL_LABELS
 from recognition.classify.ensemble import initial_ensemble_state, score_ensembles
 from recognition.classify.hmm import decode_label, emission_probabilities
+from recognition.classify.decision import DecisionState, RecogniserAnswer, decide_expression
 from recognition.classify.recognizer import initial_recognizer_state, recognize_step
 from recognition.classify.train import LabelledRecording, TrainConfig, train_expression_model
 from recognition.features.schema import BLOCK_NAMES, FEATURE_BLOCKS, FEATURE_SCHEMA_VERSION
@@ -259,15 +260,18 @@ def _train(subject: Subject, recordings: list[LabelledRecording], blocks: tuple[
 
 
 def decode_video(model, t: np.ndarray, feats: list[np.ndarray | None]) -> list[str | None]:
-    """Online decoding, frame by frame, exactly as the browser does it; no face = None, state kept."""
+    """Online decoding, frame by frame, exactly as the browser does it: the set recognises, the
+    expression decision (recognition.classify.decision) gives the label; no face = None, state kept."""
     state = initial_recognizer_state(model)
+    decision = DecisionState()
     labels: list[str | None] = []
     for x in feats:
         if x is None:
             labels.append(None)
             continue
         state, out = recognize_step(model, state, x)
-        labels.append(out.label)
+        decision, e = decide_expression(decision, True, RecogniserAnswer.of(model.labels, out.posterior, out.label), None)
+        labels.append(e.label)
     return labels
 
 

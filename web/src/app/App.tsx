@@ -20,7 +20,8 @@ import { FaceDataPanel } from '../ui/FaceDataPanel';
 import { TakesPanel } from '../ui/takes/TakesPanel';
 import { pageStatus } from '../ui/status';
 import { loadSettings, parseResolution, saveSettings, type Settings } from '../state/settings';
-import { LiveSession, type SessionSnapshot } from './liveSession';
+import { LiveSession } from './liveSession';
+import type { SessionSnapshot } from '../session/port';
 import { installDiagnostics } from './diagnostics';
 import { isTypingTarget } from '../ui/keyboard';
 

@@ -9,7 +9,7 @@ import { toRecord } from '../inference/resultRecord';
 import type { FeatureMode, FrameResult } from '../inference/frameResult';
 import { CANONICAL_MODELS } from '../models/manifest';
 import { userModelInfo, type CanonicalModelInfo, type UserCanonicalModel } from '../canonical/modelInfo';
-import { trackerConfigFrom } from './liveSession';
+import { trackerConfigFrom } from '../state/trackerConfig';
 import { TakeBuilder } from '../takes/builder';
 import { allCharacters } from '../takes/characters';
 import { serializeTake } from '../takes/validate';

@@ -4,101 +4,22 @@
  * (4 Hz) through `onSnapshot`, so per-frame work never goes through React.
  */
 import { SWAP_SLOTS, type Character, type CutoutCharacter } from '../characters/types';
-import { blendWithCanonical } from '../expressions/calibration';
 import { canonicalSwaps, swapsForLabel, type ExpressionBindings, type SwapTracker } from '../characters/expressionBindings';
-import { DEFAULT_RIG_SETTINGS, type RigSettings } from '../characters/rig';
+import { showsCanonicalArtwork } from '../classify/decision';
 import type { FrameSource } from '../capture/frameSource';
 import type { FeatureMode, FrameResult, PipelineMode } from '../inference/frameResult';
-import type { FaceSelection, TrackerConfig } from '../inference/protocol';
-import { StageStats, type StageSummary } from '../inference/stageStats';
-import { TrackerClient, type TrackerStatus } from '../inference/trackerClient';
-import { CANONICAL_MODEL, CANONICAL_MODELS, MEDIAPIPE_WASM_BASE, MODELS, ORT_WASM_BASE } from '../models/manifest';
+import { StageStats } from '../inference/stageStats';
+import { TrackerClient } from '../inference/trackerClient';
+import { CANONICAL_MODEL, CANONICAL_MODELS, MODELS, ORT_WASM_BASE } from '../models/manifest';
 import { api } from '../api/client';
 import { resolveCanonical } from '../canonical/choice';
-import { givesCnnFeatures, type CanonicalModelInfo } from '../canonical/modelInfo';
-import { parseFeatureSchema } from '../inference/recognition';
+import { givesCnnFeatures } from '../canonical/modelInfo';
 import { drawOverlay, uniqueEdges, type OverlayOptions } from '../ui/overlay';
 import type { Settings } from '../state/settings';
-import type { RigFrame } from '../characters/types';
+import { modelReadsCnn, rigSettingsFrom, trackerConfigFrom } from '../state/trackerConfig';
+import type { ActiveModel, PlaybackDriver, SessionPort, SessionSnapshot } from '../session/port';
 
-/** Where the characters' pose comes from while a take plays (web/src/takes/player.ts). */
-export interface PlaybackDriver {
-  /** The frame to show at this animation time, or null to hold the last one. */
-  frame(nowMs: number): { readonly rig: RigFrame; readonly label: string; readonly canonical: boolean } | null;
-}
-
-/** The custom-expression model the session runs, as takes record it. */
-export interface ActiveModel {
-  readonly doc: unknown;
-  readonly setId: number | null;
-  readonly modelId: number | null;
-  readonly setName: string | null;
-}
-
-export interface SessionSnapshot {
-  readonly tracker: TrackerStatus;
-  readonly sourceLabel: string | null;
-  readonly faceCount: number;
-  /** Milliseconds since a face was last seen (Infinity: never). */
-  readonly msSinceFace: number;
-  readonly framesProcessed: number;
-  readonly droppedFrames: number;
-  readonly fps: number;
-  readonly stages: readonly StageSummary[];
-  /** performance.now() (ms since navigation) when the first face was tracked. */
-  readonly firstFrameMs: number | null;
-  /** The worker's last per-frame failure if it happened in the last two seconds (e.g. a model that does not fit the features). */
-  readonly frameError: string | null;
-  /** Whether the canonical network loaded (null: not yet told, or off). */
-  readonly canonical: { readonly ok: boolean; readonly message: string } | null;
-  /** The canonical network is paused because a custom set is active. */
-  readonly canonicalPaused: boolean;
-  /** Why a network other than the chosen one runs (the active set reads CNN features), or null. */
-  readonly canonicalNote: string | null;
-  /** The id of the canonical network wired now ('face-expression', 'fer', a user model's), or null. */
-  readonly canonicalModel: string | null;
-}
-
-export function rigSettingsFrom(s: Settings): RigSettings {
-  return {
-    ...DEFAULT_RIG_SETTINGS,
-    mirror: s.mirror,
-    smoothingEnabled: s.smoothingEnabled,
-    smoothing: { ...DEFAULT_RIG_SETTINGS.smoothing, minCutoffHz: s.minCutoffHz, beta: s.beta },
-  };
-}
-
-/** The built-in network a choice names (user models are resolved by LiveSession through the server). */
-function builtInCanonical(s: Settings): CanonicalModelInfo | null {
-  return s.canonicalModel === 'face-expression' || s.canonicalModel === 'fer' ? CANONICAL_MODELS[s.canonicalModel] : null;
-}
-
-/** Whether a model document's feature schema reads the `cnn` block. */
-export function modelReadsCnn(doc: unknown): boolean {
-  const schema = doc && typeof doc === 'object' ? (doc as { featureSchema?: unknown }).featureSchema : undefined;
-  if (typeof schema !== 'string' && typeof schema !== 'number') return false;
-  try {
-    return parseFeatureSchema(schema).includes('cnn');
-  } catch {
-    return false; // the worker refuses the model with the reason
-  }
-}
-
-export function trackerConfigFrom(s: Settings, features: FeatureMode = 'off'): TrackerConfig {
-  return {
-    modelUrl: MODELS.faceLandmarker.url,
-    wasmBaseUrl: MEDIAPIPE_WASM_BASE,
-    delegate: s.delegate,
-    maxFaces: s.maxFaces,
-    faceSelection: s.faceSelection as FaceSelection,
-    rig: rigSettingsFrom(s),
-    features,
-    canonical: builtInCanonical(s),
-    ortWasmBaseUrl: ORT_WASM_BASE,
-  };
-}
-
-export class LiveSession {
+export class LiveSession implements SessionPort {
   readonly tracker = new TrackerClient();
   readonly stats = new StageStats(900);
   private source: FrameSource | null = null;
@@ -120,8 +41,6 @@ export class LiveSession {
   private lastSettings: Settings | null = null;
   private frameListeners = new Set<(r: FrameResult) => void>();
   private lastFrameError: { message: string; atMs: number } | null = null;
-  private canonicalRestLabel: string | null = null;
-  private blendCanonical = false;
   /** The active model reads the `cnn` block: face-api's network runs, unpaused, whatever the setting. */
   private readsCnn = false;
   private canonicalNote: string | null = null;
@@ -196,7 +115,6 @@ export class LiveSession {
 
   /** Switch the canonical network (its own worker; the landmarker keeps running). */
   setCanonical(settings: Settings) {
-    this.canonicalRestLabel = null;
     void this.applyCanonical(settings);
   }
 
@@ -221,16 +139,14 @@ export class LiveSession {
 
   /**
    * Take the performer's last frames as the rest pose: for the rig, and for the canonical
-   * expressions, whose label at rest (a face that smiles at rest reads as joy) then counts as neutral.
+   * expressions, whose label at rest (a face that smiles at rest reads as joy) then counts as
+   * neutral (the worker's decision keeps it: classify/decision.ts).
    */
-  async setRest(): Promise<{ ok: boolean; message: string }> {
-    const r = await this.tracker.setRest();
-    if (r.ok) this.canonicalRestLabel = this.latest?.canonical?.label ?? null;
-    return r;
+  setRest(): Promise<{ ok: boolean; message: string }> {
+    return this.tracker.setRest();
   }
 
-  async resetRest(): Promise<{ ok: boolean; message: string }> {
-    this.canonicalRestLabel = null;
+  resetRest(): Promise<{ ok: boolean; message: string }> {
     return this.tracker.resetRest();
   }
 
@@ -240,7 +156,8 @@ export class LiveSession {
     options: { blendCanonical?: boolean; setId?: number; modelId?: number; setName?: string } = {},
   ): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
     this.swapTracker = { label: null };
-    const r = await this.tracker.setModel(doc);
+    const blend = options.blendCanonical === true;
+    const r = await this.tracker.setModel(doc, blend);
     this.model = doc !== null && r.ok
       ? { doc, setId: options.setId ?? null, modelId: options.modelId ?? null, setName: options.setName ?? null }
       : null;
@@ -248,9 +165,8 @@ export class LiveSession {
     // the landmarker (the custom recogniser's throughput bar), and the panel says so — except for
     // a calibration set ("Teach Mimic your face"), whose decisions blend with the network's.
     // A set that reads the cnn block needs the network on every few frames: never paused.
-    this.blendCanonical = doc !== null && r.ok && options.blendCanonical === true;
     const readsCnn = doc !== null && r.ok && modelReadsCnn(doc);
-    this.tracker.pauseCanonical(doc !== null && r.ok && !this.blendCanonical && !readsCnn);
+    this.tracker.pauseCanonical(doc !== null && r.ok && !blend && !readsCnn);
     if (readsCnn !== this.readsCnn) {
       this.readsCnn = readsCnn;
       if (this.lastSettings) await this.applyCanonical(this.lastSettings);
@@ -343,16 +259,9 @@ export class LiveSession {
     if (r && r !== this.rendered) {
       this.rendered = r;
       const live = this.playback === null;
-      // A trained custom set decides the artwork; without one, the canonical network's seven poses do.
-      if (!live) {
-        // A take is playing: it owns the characters.
-      } else if (r.recognition && this.blendCanonical && r.canonical) {
-        const rc = r.recognition;
-        this.applyExpression(blendWithCanonical(rc.labels, rc.posterior, r.canonical.labels, r.canonical.posterior).label);
-      } else if (r.recognition) this.applyExpression(r.recognition.label);
-      else if (r.canonical) this.applyExpression(r.canonical.label === this.canonicalRestLabel ? 'neutral' : r.canonical.label, true);
-      // Canonical off (or no face): the automatic rig has the artwork back.
-      else this.applyExpression('neutral', true);
+      // The worker decided the expression (a custom set's label, the canonical network's seven
+      // poses, or neutral: the automatic rig has the artwork). A playing take owns the characters.
+      if (live) this.applyExpression(r.expression.label, showsCanonicalArtwork(r.expression));
       if (live && r.rig && this.mode === 'full') {
         for (const c of this.characters) {
           const t0 = performance.now();

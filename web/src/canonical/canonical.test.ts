@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { cropPlacement, ferPlacement } from './faceBox';
 import { faceExpressionInfo, ferInfo, inputTensorData, userModelInfo, type UserCanonicalModel } from './modelInfo';
-import { CANONICAL_LABELS, canonicalName, reorderIndex } from './labels';
+import { CANONICAL_LABELS, canonicalName, reorderIndex } from '../classify/canonicalLabels';
 import { initialCanonicalSmoother, smoothCanonical } from './smoothing';
 
 describe('canonical labels', () => {

@@ -6,7 +6,7 @@
  * arrives while the model loads waits for it (batch mode sends its first crop at once).
  */
 import { CanonicalStage } from './canonicalStage';
-import { CANONICAL_LABELS } from './labels';
+import { CANONICAL_LABELS } from '../classify/canonicalLabels';
 import { initialCanonicalSmoother, smoothCanonical } from './smoothing';
 import type { CanonicalReply, CanonicalStatusMessage, CropMessage, ToCanonicalWorker } from './protocol';
 

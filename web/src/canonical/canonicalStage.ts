@@ -5,7 +5,7 @@
  */
 import * as ort from 'onnxruntime-web/wasm';
 import { CNN_FEATURE_SIZE } from '../features/schema';
-import { reorderIndex } from './labels';
+import { reorderIndex } from '../classify/canonicalLabels';
 import { inputTensorData, type CanonicalModelInfo, type CropPixels } from './modelInfo';
 
 export type { CanonicalModelInfo } from './modelInfo';

@@ -4,14 +4,14 @@
  * described here (from their model cards); user-trained ones come from their sidecar, through
  * GET /api/canonical-models. Pure: runs in workers and in Node tests.
  */
-import { reorderIndex } from './labels';
+import { reorderIndex } from '../classify/canonicalLabels';
 
 /**
  * How the face crop is cut:
  * - 'padded-box': the landmark box (× boxScale about its centre), zero-padded to a centred square
  *   (face-api's padToSquare), RGB — training/convert/crop.py box_crop_square;
  * - 'fer-box': fer's Haar-style square box from the landmark box — crop.py fer_box / grey_crop;
- * - 'aligned': the recogniser's 100 × 100 eye-aligned grey crop (features/crop.ts makeCrop), what
+ * - 'aligned': the recogniser's 100 × 100 eye-aligned grey crop (inference/crop.ts makeCrop), what
  *   `python -m training.cnn.train` trains on.
  */
 export type CanonicalCrop = 'padded-box' | 'fer-box' | 'aligned';

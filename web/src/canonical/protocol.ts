@@ -3,7 +3,7 @@
  * MessagePort (the main thread wires the two at init) and hears results back on the same port;
  * the main thread hears only whether the network loaded.
  */
-import type { CanonicalResult } from '../inference/frameResult';
+import type { CanonicalResult } from './result';
 import type { CanonicalModelInfo } from './modelInfo';
 
 /** Main thread → canonical worker. */

@@ -7,8 +7,9 @@
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { blendWithCanonical } from '../expressions/calibration';
-import { CANONICAL_LABELS, canonicalName } from './labels';
+import { expectClose as expectCloseTo } from '../testing/vectors';
+import { blendWithCanonical } from '../classify/decision';
+import { CANONICAL_LABELS, canonicalName } from '../classify/canonicalLabels';
 import { initialCanonicalSmoother, smoothCanonical } from './smoothing';
 
 const REPO_ROOT = path.resolve(import.meta.dirname, '..', '..', '..');
@@ -36,15 +37,7 @@ interface Vectors {
 
 const doc = JSON.parse(readFileSync(VECTORS, 'utf8')) as Vectors;
 
-function expectClose(actual: ArrayLike<number>, expected: number[], where: string) {
-  const { abs, rel } = doc.tolerance;
-  expect(actual.length, `${where}: length; ${REGENERATE}`).toBe(expected.length);
-  for (let i = 0; i < expected.length; i++) {
-    if (!(Math.abs(actual[i] - expected[i]) <= abs + rel * Math.abs(expected[i]))) {
-      expect.fail(`${where}[${i}]: got ${actual[i]}, expected ${expected[i]} (tolerance abs ${abs} rel ${rel}); ${REGENERATE}`);
-    }
-  }
-}
+const expectClose = (actual: ArrayLike<number>, expected: number[], where: string) => expectCloseTo(actual, expected, doc.tolerance, where, REGENERATE);
 
 describe('canonical recogniser parity with tests/vectors/canonical_recogniser.v1.json', () => {
   it('is a version-1 file in the app label order', () => {

@@ -5,7 +5,7 @@
  * above the threshold, else neutral ([0084]).
  */
 import { hmmStep, initialHmmState, transitionMatrix, type HmmConfig, type HmmState } from '../classify/hmm';
-import { CANONICAL_LABELS } from './labels';
+import { CANONICAL_LABELS } from '../classify/canonicalLabels';
 
 export const CANONICAL_HMM: HmmConfig = {
   // Per frame at 30 fps: leave neutral with 1 % per expression, stay in an expression 95 %.

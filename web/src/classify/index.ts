@@ -34,3 +34,22 @@ export {
   type InputTransform,
 } from './model';
 export { initialRecognizerState, recognizeStep, type RecognizerOutput, type RecognizerState } from './recognizer';
+export {
+  BLEND_THRESHOLD,
+  CANONICAL_PRIOR_WEIGHT,
+  DEFAULT_DECISION_SETTINGS,
+  INITIAL_DECISION_STATE,
+  NO_EXPRESSION,
+  blendWithCanonical,
+  decideExpression,
+  forgetLastExpression,
+  showsCanonicalArtwork,
+  withRestPose,
+  withoutRestPose,
+  type DecisionInput,
+  type DecisionSettings,
+  type DecisionState,
+  type Expression,
+  type ExpressionSource,
+  type RecogniserAnswer,
+} from './decision';

@@ -7,7 +7,7 @@
 import { TrackerClient } from '../inference/trackerClient';
 import type { BlockName } from '../features';
 import { DEFAULT_SETTINGS, type Settings } from '../state/settings';
-import { trackerConfigFrom } from '../app/liveSession';
+import { trackerConfigFrom } from '../state/trackerConfig';
 import { featureModeFor, RecordingBuilder } from './recording';
 
 /** Longest clip taken, so a wrong file (a whole film) does not run for an hour. */

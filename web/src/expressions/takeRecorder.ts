@@ -5,7 +5,7 @@
  * expression a little longer than see the take refused; the panel shows the frames as they come.
  * The expressions panel's takes and "Teach Mimic your face" both record through this.
  */
-import type { LiveSession } from '../app/liveSession';
+import type { SessionPort } from '../session/port';
 import type { BlockName } from '../features';
 import { RecordingBuilder } from './recording';
 
@@ -24,7 +24,7 @@ export interface TakeOptions {
 }
 
 export function recordTake(
-  session: Pick<LiveSession, 'addFrameListener'>,
+  session: Pick<SessionPort, 'addFrameListener'>,
   blocks: readonly BlockName[],
   takeMs: number,
   { onFrames = () => {}, minFrames = MIN_TAKE_FRAMES, maxStretch = MAX_TAKE_STRETCH, signal }: TakeOptions = {},

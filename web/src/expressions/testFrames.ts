@@ -1,6 +1,7 @@
 /** A FrameResult as the worker sends it, for the recording tests: a face (or none) with feature blocks whose values encode the time. */
 import { blockSize, type BlockName } from '../features';
 import type { FrameResult } from '../inference/frameResult';
+import { expressionOf } from '../testing/expression';
 
 export function frame(t: number, opts: { face?: boolean; featuresOk?: boolean; blocks?: BlockName[] } = {}): FrameResult {
   const face = opts.face ?? true;
@@ -22,6 +23,8 @@ export function frame(t: number, opts: { face?: boolean; featuresOk?: boolean; b
     faceBoxes: [],
     features: !face ? null : opts.featuresOk === false ? { ok: false, reason: 'zero_interocular' } : ({ ok: true, blocks } as never),
     recognition: null,
+    canonical: null,
+    expression: expressionOf(face, null),
     rig: null,
     timings: {},
   } as FrameResult;

@@ -234,11 +234,3 @@ describe('applyRegionSelection', () => {
     expect(() => applyRegionSelection(hog, 'hog', [225])).toThrow(RangeError);
   });
 });
-
-describe('rgbaToGrey (crop.ts)', () => {
-  it('uses round(0.299 R + 0.587 G + 0.114 B), as the Python crop does', async () => {
-    // crop.ts touches OffscreenCanvas only inside makeCrop, so importing it in Node is safe.
-    const { rgbaToGrey } = await import('./crop');
-    expect([...rgbaToGrey([255, 255, 255, 255, 255, 0, 0, 255, 0, 255, 0, 0, 10, 20, 30, 255])]).toEqual([255, 76, 150, 18]);
-  });
-});

@@ -1,7 +1,7 @@
 /**
  * Features for the custom-expression recogniser — port of the Python reference
- * `recognition.features` (same names, camelCase). Pure except crop.ts (canvas), which is not
- * re-exported here so that importing this module never touches canvas APIs.
+ * `recognition.features` (same names, camelCase). Pure: cutting the crop from a frame (canvas,
+ * VideoFrame) is inference/crop.ts.
  */
 export * from './appearance';
 export * from './extract';

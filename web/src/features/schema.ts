@@ -45,3 +45,9 @@ export const FEATURE_BLOCKS: readonly FeatureBlock[] = [
 export function blockSize(name: BlockName): number {
   return FEATURE_BLOCKS.find((b) => b.name === name)!.size;
 }
+
+/**
+ * Which recogniser features the worker computes: none (nothing needs them yet), the geometric
+ * blocks (eq5, mesh, blendshapes), or all of them including the crop's HoG and LBP.
+ */
+export type FeatureMode = 'off' | 'geometry' | 'all';

@@ -1,12 +1,13 @@
 /**
  * One frame's results: a plain, read-only record produced by the tracking worker (processFrame)
- * and consumed by renderers, the UI, batch mode and benchmarks. Later stages (features,
- * classification, smoothing) add their fields here.
+ * and consumed by renderers, the UI, batch mode and benchmarks.
  */
 import type { HeadPoseCamera } from '../geometry/pose';
-import type { RigFrame } from '../characters/types';
+import type { RigFrame } from '../rig/rigFrame';
 import type { FeatureFailure, FeatureSuccess } from '../features';
 import type { RecognitionResult } from './recognition';
+import type { Expression } from '../classify/decision';
+import type { CanonicalResult } from '../canonical/result';
 
 /** Per-stage wall time, milliseconds. Stages that did not run are absent. */
 export interface StageTimings {
@@ -35,23 +36,7 @@ export interface StageTimings {
 /** Pipeline variant: everything, or the landmarker alone (the benchmark's baseline). */
 export type PipelineMode = 'full' | 'landmarksOnly';
 
-/**
- * Which recogniser features the worker computes: none (nothing needs them yet), the geometric
- * blocks (eq5, mesh, blendshapes), or all of them including the crop's HoG and LBP.
- */
-export type FeatureMode = 'off' | 'geometry' | 'all';
-
-/** One frame of the canonical recogniser (seed 000's CNN path; web/src/canonical). */
-export interface CanonicalResult {
-  /** CANONICAL_LABELS: neutral first. */
-  readonly labels: readonly string[];
-  /** The network's probabilities for this frame. */
-  readonly probabilities: Float32Array;
-  /** HMM-smoothed posterior. */
-  readonly posterior: Float64Array;
-  /** The smoothed, thresholded label. */
-  readonly label: string;
-}
+export type { FeatureMode } from '../features';
 
 export interface FrameResult {
   readonly frameId: number;
@@ -79,8 +64,13 @@ export interface FrameResult {
   readonly features: FeatureSuccess | FeatureFailure | null;
   /** The active custom-expression model's result (null without a model or without a face). */
   readonly recognition: RecognitionResult | null;
-  /** The canonical network's seven expressions (absent when it is off, not loaded, or no face). */
-  readonly canonical?: CanonicalResult | null;
+  /** The canonical network's seven expressions (null when it is off, not loaded, or no face). */
+  readonly canonical: CanonicalResult | null;
+  /**
+   * The one expression of this frame (classify/decision.ts), from the set, the network or both:
+   * what the characters show, takes record, the plot draws and the eval scores.
+   */
+  readonly expression: Expression;
   /** Calibrated, smoothed character channels (absent in landmarksOnly mode). */
   readonly rig: RigFrame | null;
   readonly timings: StageTimings;

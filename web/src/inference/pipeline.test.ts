@@ -1,7 +1,7 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { DEFAULT_RIG_SETTINGS } from '../characters/rig';
+import { DEFAULT_RIG_SETTINGS } from '../rig/rig';
 import { BLENDSHAPE_COUNT, blendshapeIndex } from '../geometry/blendshapes';
 import { LANDMARK_COUNT, LandmarkIndex } from '../geometry/landmarkGroups';
 import { composeFaceMatrix } from '../geometry/pose';

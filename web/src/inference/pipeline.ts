@@ -1,15 +1,30 @@
 /**
- * The per-frame pipeline: `processFrame(state, input, models) → [nextState, FrameResult]`.
- * Each stage is a typed function that does not mutate its input; the landmarker sits behind the
- * LandmarkSource seam so tests can replay recorded landmarks instead of running MediaPipe.
+ * The per-frame pipeline: `processFrame(state, input, models) → [nextState, FrameResult]`, in two
+ * halves: `trackFrame` (landmarks, pose, rig, features) and `decideFrame` (the canonical network's
+ * answer and embedding join, the custom set recognises, `decideExpression` picks the expression).
+ * The tracking worker runs the halves apart when a frame must wait for its own canonical answer
+ * (the network needs the tracked face to crop). Each stage is a typed function that does not mutate
+ * its input; the landmarker sits behind the LandmarkSource seam so tests can replay recorded
+ * landmarks instead of running MediaPipe.
  */
-import { INITIAL_RIG_STATE, calibrateRest, deriveRig, resetRest, type RigSettings, type RigState } from '../characters/rig';
+import { INITIAL_RIG_STATE, calibrateRest, deriveRig, resetRest, type RigSettings, type RigState } from '../rig/rig';
 import { BLENDSHAPE_COUNT } from '../geometry/blendshapes';
 import { LANDMARK_COUNT } from '../geometry/landmarkGroups';
 import { decomposeFaceMatrix } from '../geometry/pose';
 import { landmarkBox, selectFace } from './faceSelection';
+import type { CanonicalResult } from '../canonical/result';
 import type { FeatureMode, FrameResult, PipelineMode, StageTimings } from './frameResult';
 import { loadRecognizer, recognitionStep, resetRecognizer, type LoadedRecognizer } from './recognition';
+import {
+  DEFAULT_DECISION_SETTINGS,
+  INITIAL_DECISION_STATE,
+  decideExpression,
+  forgetLastExpression,
+  withRestPose,
+  withoutRestPose,
+  type DecisionSettings,
+  type DecisionState,
+} from '../classify/decision';
 import { extractFeatures, needsNoCrop, normalizeFace, type AffinePxToCrop, type AppearanceNeeds, type FeatureBlocks, type FeatureFailure, type FeatureSuccess, type GreyCrop, type NormalizedPoint } from '../features';
 import type { FaceSelection } from './protocol';
 
@@ -52,6 +67,9 @@ export interface PipelineState {
   readonly rig: RigState;
   /** The active custom-expression model and its session state, or null. */
   readonly recognizer: LoadedRecognizer | null;
+  /** The expression decision's state (rest-pose label, the last answer) and settings (the blend). */
+  readonly decision: DecisionState;
+  readonly decisionSettings: DecisionSettings;
 }
 
 export const INITIAL_PIPELINE_STATE: PipelineState = {
@@ -59,11 +77,28 @@ export const INITIAL_PIPELINE_STATE: PipelineState = {
   timestampOffsetMs: 0,
   rig: INITIAL_RIG_STATE,
   recognizer: null,
+  decision: INITIAL_DECISION_STATE,
+  decisionSettings: DEFAULT_DECISION_SETTINGS,
 };
 
-/** Activate a trained model (its JSON document), or none with null. Throws with a readable message. */
-export function setRecognizerModel(state: PipelineState, modelJson: unknown | null): PipelineState {
-  return { ...state, recognizer: modelJson === null ? null : loadRecognizer(modelJson) };
+/**
+ * Activate a trained model (its JSON document), or none with null; `blendCanonical`: it is a
+ * calibration set, whose decisions blend with the canonical network's. Throws with a readable
+ * message (the state is then unchanged).
+ */
+export function setRecognizerModel(state: PipelineState, modelJson: unknown | null, blendCanonical = false): PipelineState {
+  const recognizer = modelJson === null ? null : loadRecognizer(modelJson);
+  return {
+    ...state,
+    recognizer,
+    decision: forgetLastExpression(state.decision),
+    decisionSettings: { ...state.decisionSettings, blendCanonical: recognizer !== null && blendCanonical },
+  };
+}
+
+/** Another canonical network: the label the face showed at rest under the old one no longer applies. */
+export function canonicalSwitched(state: PipelineState): PipelineState {
+  return { ...state, decision: withoutRestPose(state.decision) };
 }
 
 const FEATURE_RANK: Record<FeatureMode, number> = { off: 0, geometry: 1, all: 2 };
@@ -77,14 +112,30 @@ export interface FrameInput {
   readonly rigSettings: RigSettings;
   /** Recogniser features to compute (default off). */
   readonly features?: FeatureMode;
-  /**
-   * The canonical network's latest embedding of this face (the `cnn` block), or null/absent when
-   * there is none yet. It joins the computed features (it is computed elsewhere, in the canonical
-   * worker, and carried between its runs like the HMM carries probabilities).
-   */
-  readonly cnnFeatures?: Float32Array | null;
   /** Timings measured before the worker got the frame (capture, queue). */
   readonly timings?: StageTimings;
+}
+
+/**
+ * The canonical network's answer for this face (computed elsewhere, in the canonical worker, and
+ * carried between its runs like the HMM carries probabilities): its smoothed result, and its
+ * embedding (the `cnn` block), each null when there is none.
+ */
+export interface CanonicalInput {
+  readonly result: CanonicalResult | null;
+  readonly cnn: Float32Array | null;
+}
+
+export const NO_CANONICAL: CanonicalInput = { result: null, cnn: null };
+
+/** A frame tracked but not yet decided (trackFrame's output, decideFrame's input). */
+export interface TrackedFrame {
+  /** Everything but the recognisers' answers and the expression. */
+  readonly result: Omit<FrameResult, 'recognition' | 'canonical' | 'expression'>;
+  /** What the recogniser reads: `features`, plus crop blocks only the model wants. */
+  readonly modelFeatures: FeatureSuccess | FeatureFailure | null;
+  /** Whether `features` left out partial crop blocks (so the `cnn` block must join both). */
+  readonly partialCrop: boolean;
 }
 
 /** A monotonic clock for the landmarker: strictly increasing whatever the source does. */
@@ -136,7 +187,8 @@ function withoutCropBlocks(f: FeatureSuccess): FeatureSuccess {
   return { ok: true, blocks: rest as FeatureBlocks };
 }
 
-export function processFrame(state: PipelineState, input: FrameInput, models: PipelineModels): [PipelineState, FrameResult] {
+/** Landmarks, pose, rig and features of one frame (the first half of processFrame). */
+export function trackFrame(state: PipelineState, input: FrameInput, models: PipelineModels): [PipelineState, TrackedFrame] {
   const { timestampMs, offsetMs } = nextTimestamp(state, input.sourceTimestampMs);
   const { width, height } = imageSize(input.image);
   const aspect = height > 0 ? width / height : 1;
@@ -178,20 +230,13 @@ export function processFrame(state: PipelineState, input: FrameInput, models: Pi
   // Crop blocks that only the model wants (nobody asked for 'all', e.g. to record them): compute
   // just the regions it reads. Those partial blocks go to the model, not into the result.
   const needs = featureMode === 'all' && asked !== 'all' ? (state.recognizer?.needs ?? null) : null;
-  const extracted =
+  const modelFeatures =
     input.mode === 'full' && featureMode !== 'off' && landmarks
       ? faceFeatures(input.image, landmarks, blendshapes, width, height, featureMode, models.makeCrop, needs)
       : null;
-  const computed = extracted?.ok && input.cnnFeatures ? withCnnBlock(extracted, input.cnnFeatures) : extracted;
-  const features = needs && computed?.ok ? withoutCropBlocks(computed) : computed;
+  const partialCrop = needs !== null && modelFeatures?.ok === true;
+  const features = partialCrop && modelFeatures?.ok ? withoutCropBlocks(modelFeatures) : modelFeatures;
   const t4 = now();
-
-  let recognizer = state.recognizer;
-  let recognition = null;
-  if (recognizer && input.mode === 'full') {
-    [recognizer, recognition] = recognitionStep(recognizer, computed?.ok ? computed.blocks : null);
-  }
-  const t5 = now();
 
   const timings: StageTimings = {
     ...input.timings,
@@ -199,9 +244,8 @@ export function processFrame(state: PipelineState, input: FrameInput, models: Pi
     poseMs: t2 - t1,
     ...(input.mode === 'full' ? { rigMs: t3 - t2 } : {}),
     ...(features ? { featuresMs: t4 - t3 } : {}),
-    ...(recognition ? { classifyMs: t5 - t4 } : {}),
   };
-  const result: FrameResult = {
+  const result = {
     frameId: input.frameId,
     timestampMs,
     sourceTimestampMs: input.sourceTimestampMs,
@@ -216,11 +260,50 @@ export function processFrame(state: PipelineState, input: FrameInput, models: Pi
     headPose,
     faceBoxes: boxes,
     features,
-    recognition,
     rig,
     timings,
   };
-  return [{ lastTimestampMs: timestampMs, timestampOffsetMs: offsetMs, rig: rigState, recognizer }, result];
+  return [{ ...state, lastTimestampMs: timestampMs, timestampOffsetMs: offsetMs, rig: rigState }, { result, modelFeatures, partialCrop }];
+}
+
+/**
+ * The second half: the canonical network's answer joins the frame (its embedding as the `cnn`
+ * block), the custom set recognises, and the decision picks the one expression. The state is the
+ * pipeline's current one (the worker may have switched the model between the halves).
+ */
+export function decideFrame(state: PipelineState, tracked: TrackedFrame, canonical: CanonicalInput): [PipelineState, FrameResult] {
+  const t0 = now();
+  const face = tracked.result.landmarks !== null;
+  const full = tracked.result.mode === 'full';
+  const cnn = face && canonical.cnn ? canonical.cnn : null;
+  const join = (f: FeatureSuccess | FeatureFailure | null) => (f?.ok && cnn ? withCnnBlock(f, cnn) : f);
+  const modelFeatures = join(tracked.modelFeatures);
+  const features = tracked.partialCrop ? join(tracked.result.features) : modelFeatures;
+
+  let recognizer = state.recognizer;
+  let recognition = null;
+  if (recognizer && full) {
+    [recognizer, recognition] = recognitionStep(recognizer, modelFeatures?.ok ? modelFeatures.blocks : null);
+  }
+  // Without a face there is no canonical answer for it (the worker's last one is of an earlier face).
+  const canonicalResult = face && full ? canonical.result : null;
+  const [decision, expression] = decideExpression(state.decision, { face: face && full, recognition, canonical: canonicalResult }, state.decisionSettings);
+  const t1 = now();
+  const result: FrameResult = {
+    ...tracked.result,
+    features,
+    recognition,
+    canonical: canonicalResult,
+    expression,
+    timings: { ...tracked.result.timings, ...(recognition ? { classifyMs: t1 - t0 } : {}) },
+  };
+  return [{ ...state, recognizer, decision }, result];
+}
+
+/** One frame, both halves, with the canonical answer the worker holds now (lagged by its own worker). */
+export function processFrame(state: PipelineState, input: FrameInput, models: PipelineModels, canonical: CanonicalInput = NO_CANONICAL): [PipelineState, FrameResult] {
+  const [afterTracking, tracked] = trackFrame(state, input, models);
+  return decideFrame(afterTracking, tracked, canonical);
 }
 
 /** A new source (camera switched, file opened): keep the clock, forget smoothing history. */
@@ -229,14 +312,15 @@ export function startNewSource(state: PipelineState): PipelineState {
     ...state,
     rig: { ...state.rig, channels: null, landmarks: null, recent: [], last: null },
     recognizer: state.recognizer ? resetRecognizer(state.recognizer) : null,
+    decision: forgetLastExpression(state.decision),
   };
 }
 
 /** "Set rest pose" from the last frames; throws with a user-facing message when no face was seen. */
 export function setRestPose(state: PipelineState, aspect: number): PipelineState {
-  return { ...state, rig: calibrateRest(state.rig, aspect) };
+  return { ...state, rig: calibrateRest(state.rig, aspect), decision: withRestPose(state.decision) };
 }
 
 export function clearRestPose(state: PipelineState): PipelineState {
-  return { ...state, rig: resetRest(state.rig) };
+  return { ...state, rig: resetRest(state.rig), decision: withoutRestPose(state.decision) };
 }

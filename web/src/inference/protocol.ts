@@ -2,7 +2,7 @@
  * Messages between the main thread and the tracking worker, as discriminated unions so both sides
  * are checked by the compiler (no `any` in the protocol).
  */
-import type { RigSettings } from '../characters/rig';
+import type { RigSettings } from '../rig/rig';
 import type { CanonicalModelInfo } from '../canonical/modelInfo';
 import type { FeatureMode, FrameResult, PipelineMode } from './frameResult';
 
@@ -64,7 +64,7 @@ export type ToWorker =
   /** A new source starts: keep timestamps increasing but forget filters. */
   | { readonly type: 'newSource' }
   /** Activate a trained model (its JSON document), or none with null. */
-  | { readonly type: 'setModel'; readonly model: unknown | null }
+  | { readonly type: 'setModel'; readonly model: unknown | null; readonly blendCanonical: boolean }
   | { readonly type: 'setRest' }
   | { readonly type: 'resetRest' };
 

@@ -1,11 +1,8 @@
-import fs from 'node:fs';
-import path from 'node:path';
 import { describe, expect, it, vi } from 'vitest';
 import * as appearance from '../features/appearance';
 import { blockSize, HOG_REGION_OFFSETS, LBP_BINS, type BlockName } from '../features';
-import { DEFAULT_RIG_SETTINGS } from '../characters/rig';
-import { composeFaceMatrix } from '../geometry/pose';
-import { INITIAL_PIPELINE_STATE, processFrame, setRecognizerModel, startNewSource, type LandmarkSource } from './pipeline';
+import { noFace, recordedFrame, withFace } from '../testing/recordedFace';
+import { INITIAL_PIPELINE_STATE, processFrame, setRecognizerModel, startNewSource } from './pipeline';
 import { loadRecognizer, parseFeatureSchema } from './recognition';
 
 // Spies around the real HoG/LBP (same values) so tests can tell which blocks were computed.
@@ -14,19 +11,7 @@ vi.mock('../features/appearance', async (importOriginal) => {
   return { ...m, hogFeatures: vi.fn(m.hogFeatures), lbpFeatures: vi.fn(m.lbpFeatures) };
 });
 
-const rec = JSON.parse(fs.readFileSync(path.resolve(import.meta.dirname, '../../../tests/vectors/astronaut_landmarks.json'), 'utf8')) as {
-  image_width_px: number;
-  image_height_px: number;
-  landmarks_normalized: number[][];
-  blendshapes: number[];
-};
-const lm = Float32Array.from(rec.landmarks_normalized.flat());
-const bs = Float32Array.from(rec.blendshapes);
-const matrix = composeFaceMatrix({ yawRad: 0, pitchRad: 0, rollRad: 0, translationCm: [0, 0, -50] });
-const withFace: LandmarkSource = { detect: () => ({ landmarks: [lm], blendshapes: [bs], matrices: [matrix] }) };
-const noFace: LandmarkSource = { detect: () => ({ landmarks: [], blendshapes: [], matrices: [] }) };
-const image = { width: rec.image_width_px, height: rec.image_height_px } as ImageData;
-const frame = (i: number) => ({ frameId: i, image, sourceTimestampMs: i * 33, mode: 'full' as const, faceSelection: 'largest' as const, rigSettings: DEFAULT_RIG_SETTINGS });
+const frame = recordedFrame;
 
 /** A model on the eq5 block whose biases favour "smile" whatever the face: easy to predict. */
 function eq5Model(schema = 'v1:eq5') {
@@ -102,12 +87,12 @@ describe('recognition stage', () => {
     expect(s.recognizer!.state).toBe(before);
     const smile = new Float32Array(256).fill(0);
     smile[0] = 2;
-    for (let i = 1; i < 8; i++) [s, r] = processFrame(s, { ...frame(i), cnnFeatures: smile }, { landmarker: withFace });
+    for (let i = 1; i < 8; i++) [s, r] = processFrame(s, frame(i), { landmarker: withFace }, { result: null, cnn: smile });
     expect(r!.features?.ok && Array.from(r!.features.blocks.cnn!.slice(0, 2))).toEqual([2, 0]);
     expect(r!.recognition!.label).toBe('smile');
     const frown = new Float32Array(256).fill(0);
     frown[0] = -2;
-    for (let i = 8; i < 20; i++) [s, r] = processFrame(s, { ...frame(i), cnnFeatures: frown }, { landmarker: withFace });
+    for (let i = 8; i < 20; i++) [s, r] = processFrame(s, frame(i), { landmarker: withFace }, { result: null, cnn: frown });
     expect(r!.recognition!.label).toBe('neutral');
   });
 

@@ -3,9 +3,8 @@
  * its per-session state; each frame's feature blocks → ensemble scores, HMM posterior, label.
  * Pure state-in/state-out; runs in the worker, in batch mode and in tests.
  */
-import { concatBlocks, neededRegions, prepareHog, BLOCK_NAMES, FEATURE_SCHEMA_VERSION, type AppearanceNeeds, type BlockName, type FeatureBlocks } from '../features';
+import { concatBlocks, neededRegions, prepareHog, BLOCK_NAMES, FEATURE_SCHEMA_VERSION, type AppearanceNeeds, type BlockName, type FeatureBlocks, type FeatureMode } from '../features';
 import { initialRecognizerState, parseExpressionModel, recognizeStep, type ExpressionModel, type RecognizerState } from '../classify';
-import type { FeatureMode } from './frameResult';
 
 /** A loaded model and which feature blocks, in which order, make its input vector. */
 export interface LoadedRecognizer {

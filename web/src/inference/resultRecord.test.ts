@@ -2,6 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { restRig } from '../testing/rigFrames';
 import type { FrameResult } from './frameResult';
 import { toRecord } from './resultRecord';
+import { NO_EXPRESSION } from '../classify/decision';
 
 const result = (over: Partial<FrameResult> = {}): FrameResult => ({
   frameId: 3,
@@ -19,6 +20,8 @@ const result = (over: Partial<FrameResult> = {}): FrameResult => ({
   faceBoxes: [[0, 0, 1, 1]],
   features: null,
   recognition: null,
+  canonical: null,
+  expression: NO_EXPRESSION,
   rig: restRig({ jawOpen: 0.123456789 }),
   timings: { landmarksMs: 31.2 },
   ...over,

@@ -46,6 +46,8 @@ export function toRecord(frameIndex: number, r: FrameResult) {
           },
         }
       : {}),
+    // The frame's one expression (classify/decision.ts), as a live session would show it.
+    expression: { label: r.expression.label, source: r.expression.source },
     // Feature blocks by name, or the reason extraction failed; absent when features were off.
     ...(r.features
       ? {

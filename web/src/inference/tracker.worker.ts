@@ -3,13 +3,31 @@
  * The tracking worker: owns the landmarker and the pipeline state; one frame in flight (the main
  * thread sends the next frame only after this one's result). Every frame image is closed on every path.
  */
-import { makeCrop } from '../features/crop';
+import { makeCrop } from './crop';
 import { createMediaPipeLandmarker } from './landmarker';
-import { INITIAL_PIPELINE_STATE, clearRestPose, imageSize, processFrame, setRecognizerModel, setRestPose, startNewSource, withCnnBlock, type CropMaker, type LandmarkSource, type PipelineState } from './pipeline';
+import {
+  INITIAL_PIPELINE_STATE,
+  NO_CANONICAL,
+  canonicalSwitched,
+  clearRestPose,
+  decideFrame,
+  imageSize,
+  setRecognizerModel,
+  setRestPose,
+  startNewSource,
+  trackFrame,
+  type CanonicalInput,
+  type CropMaker,
+  type LandmarkSource,
+  type PipelineState,
+  type TrackedFrame,
+} from './pipeline';
+
+type TrackedResult = TrackedFrame['result'];
 import type { FromWorker, ToWorker, TrackerConfig } from './protocol';
-import { CanonicalCropper } from '../canonical/cropper';
+import { CanonicalCropper } from './canonicalCropper';
 import type { CanonicalReply, CropMessage } from '../canonical/protocol';
-import type { CanonicalResult, FrameResult } from './frameResult';
+import type { CanonicalResult } from '../canonical/result';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -89,27 +107,29 @@ function wireCanonical(port: MessagePort | null, info: ToWorker & { type: 'setCa
 }
 
 /** Send this frame's face to the canonical worker if it is free; returns the crop time. */
-function offerCanonicalCrop(image: ImageBitmap | VideoFrame, result: FrameResult, everyFrame: boolean): number | undefined {
+function offerCanonicalCrop(image: ImageBitmap | VideoFrame, tracked: TrackedResult, everyFrame: boolean): number | undefined {
   framesSinceCrop++;
-  if (canonicalPaused || !cropper || !canonicalPort || canonicalBusy || !result.landmarks || result.mode !== 'full') return undefined;
+  if (canonicalPaused || !cropper || !canonicalPort || canonicalBusy || !tracked.landmarks || tracked.mode !== 'full') return undefined;
   if (!everyFrame && framesSinceCrop < CANONICAL_EVERY) return undefined;
   framesSinceCrop = 0;
   const t0 = performance.now();
-  const px = cropper.crop(image, result.landmarks, result.sourceWidthPx, result.sourceHeightPx);
+  const px = cropper.crop(image, tracked.landmarks, tracked.sourceWidthPx, tracked.sourceHeightPx);
   if (!px) return undefined;
   canonicalBusy = true;
   canonicalPort.postMessage({ type: 'crop', pixels: px.data, size: px.size, channels: px.channels } satisfies CropMessage, [px.data.buffer]);
   return performance.now() - t0;
 }
 
-/** canonicalEveryFrame: this frame's own answer, attached to its result (the `cnn` block joins its features). */
-async function withOwnCanonical(result: FrameResult, sent: boolean): Promise<FrameResult> {
-  if (!sent) return { ...result, canonical: null };
+/**
+ * The canonical answer this frame's decision reads: live, the newest reply (a few frames old);
+ * in every-frame mode (batch) this frame's own, awaited (none when no crop was sent).
+ */
+async function canonicalFor(everyFrame: boolean, sent: boolean): Promise<CanonicalInput> {
+  if (!everyFrame) return { result: latestCanonical, cnn: latestCnn };
+  if (!sent) return NO_CANONICAL;
   const reply = await new Promise<CanonicalReply>((resolve) => (replyWaiter = resolve));
   if (reply.type !== 'result') throw new Error(`the canonical network failed on this frame: ${reply.message}`);
-  const f = result.features;
-  const features = f?.ok && canonicalGivesCnn && reply.features ? withCnnBlock(f, reply.features) : f;
-  return { ...result, features, canonical: reply.result };
+  return { result: reply.result, cnn: canonicalGivesCnn ? reply.features : null };
 }
 
 function send(msg: FromWorker, transfer: Transferable[] = []) {
@@ -145,6 +165,7 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
       return;
     case 'setCanonical':
       wireCanonical(msg.port, msg);
+      state = canonicalSwitched(state);
       return;
     case 'newSource':
       state = startNewSource(state);
@@ -161,7 +182,7 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
       return;
     case 'setModel':
       try {
-        state = setRecognizerModel(state, msg.model);
+        state = setRecognizerModel(state, msg.model, msg.blendCanonical);
         const labels = state.recognizer?.model.labels ?? [];
         send({ type: 'model', ok: true, message: labels.length ? `Recognising ${labels.length - 1} expressions.` : 'No expression model.', labels });
       } catch (err) {
@@ -183,7 +204,7 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
         const everyFrame = config.canonicalEveryFrame === true;
         const size = imageSize(image);
         lastAspect = size.height > 0 ? size.width / size.height : lastAspect;
-        const [next, result] = processFrame(
+        const [next, tracked] = trackFrame(
           state,
           {
             frameId: msg.frameId,
@@ -193,24 +214,22 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
             faceSelection: config.faceSelection,
             rigSettings: config.rig,
             features: config.features,
-            // Live, the model reads the newest embedding (a few frames old); every-frame mode adds this frame's own below.
-            cnnFeatures: everyFrame ? null : latestCnn,
             timings: { captureMs: msg.captureMs, queueMs },
           },
           { landmarker, makeCrop: cropFromFrame },
         );
         state = next;
-        const cropMs = offerCanonicalCrop(image, result, everyFrame);
-        // The frame is closed once, in `finally`.
-        const own = everyFrame ? await withOwnCanonical(result, cropMs !== undefined) : null;
+        const cropMs = offerCanonicalCrop(image, tracked.result, everyFrame);
+        const canonical = await canonicalFor(everyFrame, cropMs !== undefined);
+        // The current state: a message handled during the wait (another model) has its say.
+        const [decided, result] = decideFrame(state, tracked, canonical);
+        state = decided;
         // Each inference is counted once, on the first result that carries its answer.
         const inferMs = canonicalInferMs;
         canonicalInferMs = undefined;
         const canonicalTimings = { ...(cropMs === undefined ? {} : { canonicalCropMs: cropMs }), ...(inferMs === undefined ? {} : { canonicalMs: inferMs }) };
         const timings = { ...result.timings, ...canonicalTimings, workerMs: performance.now() - startMs };
-        // The canonical result lags by the frames its worker needs; without a face there is none.
-        const canonical = own ? own.canonical : result.landmarks ? latestCanonical : null;
-        send({ type: 'result', result: { ...(own ?? result), canonical, timings } });
+        send({ type: 'result', result: { ...result, timings } });
       } catch (err) {
         send({ type: 'frameError', frameId: msg.frameId, message: message(err) });
       } finally {

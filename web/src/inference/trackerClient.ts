@@ -6,7 +6,7 @@
  */
 import type { FeatureMode, FrameResult, PipelineMode } from './frameResult';
 import type { FaceSelection, FromWorker, ToWorker, TrackerConfig } from './protocol';
-import type { RigSettings } from '../characters/rig';
+import type { RigSettings } from '../rig/rig';
 import type { CanonicalStatusMessage, ToCanonicalWorker } from '../canonical/protocol';
 import { givesCnnFeatures } from '../canonical/modelInfo';
 
@@ -238,9 +238,12 @@ export class TrackerClient {
     return done;
   }
 
-  /** Activate a trained expression model (its JSON document), or none with null. */
-  setModel(model: unknown | null): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
-    this.post({ type: 'setModel', model });
+  /**
+   * Activate a trained expression model (its JSON document), or none with null; `blendCanonical`:
+   * a calibration set, whose decisions blend with the canonical network's.
+   */
+  setModel(model: unknown | null, blendCanonical = false): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
+    this.post({ type: 'setModel', model, blendCanonical });
     return new Promise((r) => this.modelWaiters.push(r));
   }
 

@@ -88,6 +88,22 @@ describe('TakeBuilder', () => {
     expect(n.track()).toEqual({ labels: ['neutral'], segments: [{ startMs: 0, endMs: 100, label: 'neutral' }], origin: 'live', modelId: null });
   });
 
+  it("records the frame's decided expression: the blended posterior, a held label, the rest-pose label as neutral", () => {
+    const b = builder();
+    const blended = fakeFrame(0, { recognition: recog('neutral') });
+    const posterior = Float64Array.of(0.3, 0.7);
+    b.push({ ...blended, expression: { label: 'wink', source: 'blend', labels: REC.labels, posterior, held: false } });
+    b.push({ ...fakeFrame(33), expression: { label: 'wink', source: 'custom', labels: REC.labels, posterior, held: true } });
+    expect(b.frames.map((f) => [f.label, f.posterior])).toEqual([['wink', [0.3, 0.7]], ['wink', [0.3, 0.7]]]);
+    expect(b.track().segments.map((s) => s.label)).toEqual(['wink']);
+    const c = builder(null);
+    const atRest = fakeFrame(0, { canonicalLabel: 'joy' });
+    c.push({ ...atRest, expression: { ...atRest.expression, label: 'neutral' } });
+    c.push(fakeFrame(50, { canonicalLabel: 'surprise' }));
+    expect(c.frames.map((f) => f.canonical?.label)).toEqual(['neutral', 'surprise']);
+    expect(c.track().segments.map((s) => s.label)).toEqual(['neutral', 'surprise']);
+  });
+
   it('drops a posterior that is not in the recognizer label order (a model swapped mid-take)', () => {
     const b = builder();
     b.push(fakeFrame(0, { recognition: { labels: ['neutral', 'smile'], posterior: [0.5, 0.5], label: 'smile' } }));

@@ -4,7 +4,7 @@
  * (`npm run analyze -- <video> --take OUT.json`). Pure: no DOM, no clock except `createdAt`.
  */
 import { BLENDSHAPE_NAMES } from '../geometry/blendshapes';
-import { CANONICAL_LABELS } from '../canonical/labels';
+import { CANONICAL_LABELS } from '../classify/canonicalLabels';
 import type { FrameResult } from '../inference/frameResult';
 import {
   TAKE_DECIMALS,
@@ -63,12 +63,17 @@ export function takeFrameFrom(r: FrameResult, tMs: number, recognizer: TakeRecog
       if (block) features[name] = rounded(block);
     }
   }
-  // A posterior only makes sense in the recognizer's label order; a model swapped mid-take is not it.
-  const rec = face && recognizer && r.recognition && sameLabels(r.recognition.labels, recognizer.labels) ? r.recognition : null;
+  // The frame's one expression (classify/decision.ts): the set's (or the blend's) label and
+  // posterior, which only make sense in the recognizer's label order (a model swapped mid-take is not it).
+  const e = r.expression;
+  const fromSet = e.source === 'custom' || e.source === 'blend';
+  const rec = face && recognizer && fromSet && e.posterior && sameLabels(e.labels, recognizer.labels) ? e : null;
   const c = r.canonical;
+  // While the network decides, its label as decided (the rest-pose label counts as neutral).
+  const canonicalLabel = c && e.source === 'canonical' ? e.label : c?.label;
   const canonical =
-    face && c && c.probabilities.length === CANONICAL_LABELS.length && (CANONICAL_LABELS as readonly string[]).includes(c.label)
-      ? { label: c.label, probabilities: rounded(c.probabilities) }
+    face && c && canonicalLabel && c.probabilities.length === CANONICAL_LABELS.length && (CANONICAL_LABELS as readonly string[]).includes(canonicalLabel)
+      ? { label: canonicalLabel, probabilities: rounded(c.probabilities) }
       : null;
   const hp = r.headPose;
   return {
@@ -84,7 +89,7 @@ export function takeFrameFrom(r: FrameResult, tMs: number, recognizer: TakeRecog
         : null,
     rig,
     features,
-    posterior: rec ? rounded(rec.posterior) : null,
+    posterior: rec ? rounded(rec.posterior!) : null,
     label: rec ? rec.label : null,
     canonical,
   };

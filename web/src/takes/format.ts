@@ -14,7 +14,7 @@
  *   per-frame `label` is what the recogniser decided live, the track is what the user kept/edited.
  */
 
-import type { RigFrame } from '../characters/types';
+import type { RigFrame } from '../rig/rigFrame';
 
 export const TAKE_FORMAT = 'mimic-take';
 export const TAKE_SCHEMA_VERSION = 1;
@@ -78,11 +78,19 @@ export interface TakeFrame {
    * not kept (too large): re-decoding a model that reads them needs the take's video.
    */
   readonly features: Readonly<Record<string, readonly number[]>> | null;
-  /** Recogniser posterior in `recognizer.labels` order, or null (no model / no face). */
+  /**
+   * The posterior the live expression was decided from (classify/decision.ts: the set's, or its
+   * blend with the network for a calibration set), in `recognizer.labels` order; null without a
+   * model or a face.
+   */
   readonly posterior: readonly number[] | null;
-  /** The live recogniser's smoothed label, or null. */
+  /** The live expression the set decided (held on a frame it could not decide), or null. */
   readonly label: string | null;
-  /** The canonical network's smoothed label and 7 probabilities (CANONICAL_LABELS order), when it ran. */
+  /**
+   * The canonical network's smoothed label and 7 probabilities (CANONICAL_LABELS order), when it
+   * ran; while the network decided the expression, the label as decided (the label the face showed
+   * at "Set rest pose" is recorded as neutral).
+   */
   readonly canonical: { readonly label: string; readonly probabilities: readonly number[] } | null;
 }
 

@@ -1,6 +1,6 @@
 import { afterEach, beforeEach, describe, expect, it, vi } from 'vitest';
 import type { FrameResult } from '../inference/frameResult';
-import type { LiveSession } from '../app/liveSession';
+import type { SessionPort } from '../session/port';
 import { fakeFrame } from './testFrames';
 
 const calls: { name: string; args: unknown[] }[] = [];
@@ -44,7 +44,7 @@ function fakeSession(kind: 'camera' | 'video' | 'image' | null = 'camera') {
     },
   };
   const emit = (r: FrameResult) => listeners.forEach((l) => l(r));
-  return { session: session as unknown as LiveSession, emit, listeners };
+  return { session: session as unknown as SessionPort, emit, listeners };
 }
 
 const start = { name: 'T', character: { kind: 'cutout' as const, id: 'fox' }, rehearse: false, keepVideo: false };

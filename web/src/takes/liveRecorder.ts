@@ -4,7 +4,7 @@
  * at most the last second. Rehearsing runs the same clock and counters without storing anything.
  * The source video can be kept alongside (camera: MediaRecorder on its stream; file: the file).
  */
-import type { LiveSession } from '../app/liveSession';
+import type { SessionPort } from '../session/port';
 import { parseFeatureSchema } from '../inference/recognition';
 import { TakeBuilder } from './builder';
 import type { Take, TakeCharacterRef, TakeRecognizerRef } from './format';
@@ -30,7 +30,7 @@ export interface StartOptions {
 }
 
 /** What a take records about the custom-expression model the session runs. */
-export function recognizerRef(session: LiveSession): TakeRecognizerRef | null {
+export function recognizerRef(session: Pick<SessionPort, 'activeModel'>): TakeRecognizerRef | null {
   const m = session.activeModel;
   if (!m) return null;
   const doc = m.doc as { labels?: unknown; featureSchema?: unknown };
@@ -58,7 +58,7 @@ export class LiveTakeRecorder {
   private keepFileVideo: string | null = null;
   onChange: (s: RecorderStatus) => void = () => {};
 
-  constructor(private readonly session: LiveSession) {}
+  constructor(private readonly session: Pick<SessionPort, 'currentSource' | 'activeModel' | 'addResultListener'>) {}
 
   get status(): RecorderStatus {
     return {

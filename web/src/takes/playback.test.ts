@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { BLENDSHAPE_NAMES } from '../geometry/blendshapes';
-import { DEFAULT_RIG_SETTINGS, INITIAL_RIG_STATE, deriveRig } from '../characters/rig';
+import { DEFAULT_RIG_SETTINGS, INITIAL_RIG_STATE, deriveRig } from '../rig/rig';
 import { createRigScratch, frameIndexAt, labelAt, rigFrameAt } from './playback';
 import { makeTestTake } from './testTake';
 import { validateTake } from './validate';

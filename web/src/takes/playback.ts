@@ -5,8 +5,8 @@
  */
 import { BLENDSHAPE_NAMES, type BlendshapeName } from '../geometry/blendshapes';
 import { LANDMARK_COUNT } from '../geometry/landmarkGroups';
-import { restRigFrame } from '../characters/rig';
-import type { RigFrame } from '../characters/types';
+import { restRigFrame } from '../rig/rig';
+import type { RigFrame } from '../rig/rigFrame';
 import type { ExpressionTrack, Take, TakeFrame, TakeRig } from './format';
 import { segmentAt } from './track';
 
@@ -55,7 +55,7 @@ function lastRigBefore(frames: readonly TakeFrame[], i: number): TakeRig | null 
 
 /**
  * The RigFrame of frame `i`, as the live session rendered it: `timestampMs` = the frame's tMs,
- * `landmarksScreen` rebuilt from the unmirrored landmarks exactly as characters/rig.ts does
+ * `landmarksScreen` rebuilt from the unmirrored landmarks exactly as rig/rig.ts does
  * (x → 1 − x when the rig is mirrored), `blendshapes` from `rigBlendshapes` by BLENDSHAPE_NAMES.
  * A frame without a rig (no face) holds the previous frame's head pose with the face relaxed and
  * `faceFound` false, like the live rig. Throws on an index outside the take.

@@ -1,10 +1,10 @@
 /**
  * Playing a take back: a clock (play, pause, seek, loop a range, step a frame) and the driver the
- * live session renders characters from (LiveSession.setPlayback). The clock is a pure reducer so
+ * live session renders characters from (SessionPort.setPlayback). The clock is a pure reducer so
  * looping and the end of the take are tested without animation frames.
  */
-import type { PlaybackDriver } from '../app/liveSession';
-import type { RigFrame } from '../characters/types';
+import type { PlaybackDriver } from '../session/port';
+import type { RigFrame } from '../rig/rigFrame';
 import type { ExpressionTrack, Take } from './format';
 import { frameIndexAt, labelAt, rigFrameAt } from './playback';
 

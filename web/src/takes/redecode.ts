@@ -6,10 +6,15 @@
  * Each frame's stored geometric feature blocks are used as they are; a frame recorded without them
  * but with landmarks (and blendshapes, when the model reads them) gets them recomputed with the
  * features module. Appearance blocks (HoG / LBP) are not kept in takes, so a model that reads them
- * cannot be re-decoded without the video. Works in chunks, yielding to the event loop every ~30 ms.
+ * cannot be re-decoded without the video. Each frame's label is the expression decision's
+ * (classify/decision.ts), as while recording: a face the model cannot decide holds the last label.
+ * A calibration set is re-decoded alone, without the blend with the canonical network (a take keeps
+ * the network's probabilities of the frames it ran on, not the smoothed posterior the blend read).
+ * Works in chunks, yielding to the event loop every ~30 ms.
  */
 import { extractFeatures, normalizeFace, type BlockName, type FeatureBlocks, type NormalizedPoint } from '../features';
 import { loadRecognizer, recognitionStep, type LoadedRecognizer } from '../inference/recognition';
+import { DEFAULT_DECISION_SETTINGS, INITIAL_DECISION_STATE, decideExpression } from '../classify/decision';
 import type { ExpressionTrack, Take, TakeFrame } from './format';
 import { roundTake } from './builder';
 import { trackFromLabels } from './track';
@@ -41,7 +46,7 @@ export interface RedecodeResult {
   readonly track: ExpressionTrack;
   /** Per frame, the HMM posterior in `track.labels` order (rounded as takes store it), or null without a face. */
   readonly posteriors: readonly (readonly number[] | null)[];
-  /** Per frame, the model's label, or null when the frame had nothing to decide on. */
+  /** Per frame, the decided label (held on a face the model could not decide), or null before the model decided anything or without a face. */
   readonly frameLabels: readonly (string | null)[];
   /** Frames whose features were recomputed from their landmarks. */
   readonly recomputedFrames: number;
@@ -108,6 +113,7 @@ export async function redecodeTake(take: Take, modelDocument: unknown, options: 
   let recomputed = 0;
   let skipped = 0;
   let decided = 0;
+  let decision = INITIAL_DECISION_STATE;
   let sliceStart = performance.now();
   for (let i = 0; i < frames.length; i++) {
     const input = frameBlocks(frames[i], r.blocks, widthPx, heightPx);
@@ -120,8 +126,11 @@ export async function redecodeTake(take: Take, modelDocument: unknown, options: 
       throw new RedecodeError(`frame ${i}: ${err instanceof Error ? err.message : String(err)} — this model does not fit this take`);
     }
     if (result) decided++;
-    posteriors.push(result ? Array.from(result.posterior, roundTake) : null);
-    frameLabels.push(result ? result.label : null);
+    let e;
+    [decision, e] = decideExpression(decision, { face: frames[i].face, recognition: result, canonical: null }, DEFAULT_DECISION_SETTINGS);
+    const fromSet = e.source === 'custom' && e.posterior !== null;
+    posteriors.push(fromSet ? Array.from(e.posterior!, roundTake) : null);
+    frameLabels.push(fromSet ? e.label : null);
     if (performance.now() - sliceStart > sliceMs) {
       options.onProgress?.(i + 1, frames.length);
       await macrotask();

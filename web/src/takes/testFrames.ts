@@ -2,10 +2,11 @@
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { BLENDSHAPE_NAMES, blendshapeIndex } from '../geometry/blendshapes';
-import { CANONICAL_LABELS } from '../canonical/labels';
-import { restRigFrame } from '../characters/rig';
+import { CANONICAL_LABELS } from '../classify/canonicalLabels';
+import { restRigFrame } from '../rig/rig';
 import { extractFeatures, normalizeFace, type FeatureBlocks } from '../features';
 import type { FrameResult } from '../inference/frameResult';
+import { expressionOf } from '../testing/expression';
 
 const REC = JSON.parse(readFileSync(path.resolve(import.meta.dirname, '../../../tests/vectors/astronaut_landmarks.json'), 'utf8')) as {
   image_width_px: number;
@@ -42,6 +43,16 @@ export function fakeFrame(timestampMs: number, o: FakeFrameOptions = {}): FrameR
   }
   const rigBlend = Object.fromEntries(BLENDSHAPE_NAMES.map((n, i) => [n, blendshapes[i] / 2]));
   const canonicalLabel = o.canonicalLabel ?? null;
+  const recognition = face && o.recognition ? { ...o.recognition, scores: new Float64Array(o.recognition.labels.length), posterior: Float64Array.from(o.recognition.posterior) } : null;
+  const canonical =
+    face && canonicalLabel
+      ? {
+          labels: CANONICAL_LABELS,
+          probabilities: Float32Array.from(CANONICAL_LABELS, (l) => (l === canonicalLabel ? 0.8 : 0.2 / 6)),
+          posterior: Float64Array.from(CANONICAL_LABELS, (l) => (l === canonicalLabel ? 0.8 : 0.2 / 6)),
+          label: canonicalLabel,
+        }
+      : null;
   return {
     frameId: Math.round(timestampMs),
     timestampMs,
@@ -57,16 +68,9 @@ export function fakeFrame(timestampMs: number, o: FakeFrameOptions = {}): FrameR
     headPose: face ? { yawRad: 0.1, pitchRad: -0.05, rollRad: 0.0000001, translationCm: [0.1, -2, -40], scale: 1 } : null,
     faceBoxes: face ? [[0.3, 0.3, 0.7, 0.7]] : [],
     features,
-    recognition: face && o.recognition ? { ...o.recognition, scores: new Float64Array(o.recognition.labels.length), posterior: Float64Array.from(o.recognition.posterior) } : null,
-    canonical:
-      face && canonicalLabel
-        ? {
-            labels: CANONICAL_LABELS,
-            probabilities: Float32Array.from(CANONICAL_LABELS, (l) => (l === canonicalLabel ? 0.8 : 0.2 / 6)),
-            posterior: Float64Array.from(CANONICAL_LABELS, (l) => (l === canonicalLabel ? 0.8 : 0.2 / 6)),
-            label: canonicalLabel,
-          }
-        : null,
+    recognition,
+    canonical,
+    expression: expressionOf(face, recognition, canonical),
     rig: restRigFrame({ timestampMs, faceFound: face, jawOpen: (o.jawOpen ?? 0) / 3, blendshapes: rigBlend as never, headYawRad: 0.1 }),
     timings: { workerMs: 12.5 },
   };

@@ -7,7 +7,7 @@
  * tests/vectors/take_v1.json. A take the server exports and one this module writes are byte-identical.
  */
 import { BLENDSHAPE_COUNT } from '../geometry/blendshapes';
-import { CANONICAL_LABELS } from '../canonical/labels';
+import { CANONICAL_LABELS } from '../classify/canonicalLabels';
 import { blockSize } from '../features/schema';
 import {
   TAKE_FORMAT,

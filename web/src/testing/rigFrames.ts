@@ -1,7 +1,7 @@
 /** RigFrame builders for tests and previews: a face at rest, with chosen channels overridden. */
 import { BLENDSHAPE_NAMES, type BlendshapeName } from '../geometry/blendshapes';
-import { restRigFrame } from '../characters/rig';
-import type { RigFrame } from '../characters/types';
+import { restRigFrame } from '../rig/rig';
+import type { RigFrame } from '../rig/rigFrame';
 
 /** A tracked face exactly at its rest pose. */
 export const restRig = restRigFrame;

@@ -6,7 +6,7 @@
  */
 import { useState } from 'react';
 import { api, followJob } from '../api/client';
-import type { LiveSession } from '../app/liveSession';
+import type { SessionPort } from '../session/port';
 import type { BlockName } from '../features';
 import { CALIBRATION_PROMPT_MS, CALIBRATION_STEPS, CALIBRATION_TAKE_MS } from '../expressions/calibration';
 import { describeTake } from '../expressions/recording';
@@ -19,7 +19,7 @@ type Phase =
   | { readonly kind: 'prompt' | 'recording'; readonly step: number; readonly frames: number }
   | { readonly kind: 'training'; readonly progress: number; readonly stage: string };
 
-export function CalibrationWizard(props: { session: LiveSession; onDone: (setId: number, seconds: number) => void; onError: (err: unknown) => void }) {
+export function CalibrationWizard(props: { session: SessionPort; onDone: (setId: number, seconds: number) => void; onError: (err: unknown) => void }) {
   const { session, onDone, onError } = props;
   const [phase, setPhase] = useState<Phase | null>(null);
   const [startedAt, setStartedAt] = useState(0);

@@ -3,8 +3,8 @@
  * the smoothed probabilities over the last 10 s. Fed imperatively per frame, like the blendshape panel.
  */
 import { forwardRef, useImperativeHandle, useRef, useState } from 'react';
-import { CANONICAL_LABELS } from '../canonical/labels';
-import type { CanonicalResult } from '../inference/frameResult';
+import { CANONICAL_LABELS } from '../classify/canonicalLabels';
+import type { CanonicalResult } from '../canonical/result';
 import { ProbabilityPlot, type ProbabilityPlotHandle } from './ProbabilityPlot';
 import { labelColour } from './probabilityHistory';
 

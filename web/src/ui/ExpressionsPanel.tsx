@@ -10,7 +10,7 @@ import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
 import { api, followJob, type Expression, type ExpressionSet, type ExpressionSetSummary, type ModelDocument, type Recording, type RecordingData, type TrainingJob } from '../api/client';
 import type { ExpressionBindings } from '../characters/expressionBindings';
 import type { SwapSlotInfo } from '../characters/types';
-import type { LiveSession } from '../app/liveSession';
+import type { SessionPort } from '../session/port';
 import type { Settings } from '../state/settings';
 import { analyzeFiles } from '../expressions/clipAnalyzer';
 import { confusionOf } from '../expressions/coaching';
@@ -18,7 +18,7 @@ import { describeTake, featureModeFor, RecordingBuilder } from '../expressions/r
 import { MIN_TAKE_FRAMES, recordTake } from '../expressions/takeRecorder';
 import { loadPrefs, savePrefs, type ExpressionPrefs } from '../expressions/storage';
 import { applyTuning, DEFAULT_TUNING, STICKINESS_RANGE, thresholdFor, type ModelTuning } from '../expressions/tuning';
-import { canonicalName } from '../canonical/labels';
+import { canonicalName } from '../classify/canonicalLabels';
 import { BindingsEditor } from './BindingsEditor';
 import { CalibrationWizard } from './CalibrationWizard';
 import { CoachingView } from './CoachingView';
@@ -53,7 +53,7 @@ interface LoadedModel {
 }
 
 export interface ExpressionsPanelProps {
-  readonly session: LiveSession;
+  readonly session: SessionPort;
   readonly settings: Settings;
   readonly cutoutSlots: readonly SwapSlotInfo[] | null;
 }
@@ -216,7 +216,9 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
   useEffect(
     () =>
       session.addFrameListener((r) => {
-        if (r.recognition) plot.current?.push(r.timestampMs, r.recognition.labels, r.recognition.posterior, r.recognition.label);
+        // The frame's one expression: the set's (or the blend's) posterior and label, as the cutout shows it.
+        const e = r.expression;
+        if ((e.source === 'custom' || e.source === 'blend') && e.posterior) plot.current?.push(r.timestampMs, e.labels, e.posterior, e.label);
       }),
     [session],
   );

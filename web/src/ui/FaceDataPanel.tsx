@@ -6,7 +6,7 @@
  * session's mean neutral through the identity encoder becomes an identity of the semantic face.
  */
 import { useCallback, useEffect, useRef, useState } from 'react';
-import type { LiveSession } from '../app/liveSession';
+import type { SessionPort } from '../session/port';
 import { loadCanonicalFaceMesh } from '../characters/mesh/canonicalMesh';
 import { sharedFaceModel } from '../faceModel/client';
 import { semanticFaceControls } from '../faceModel/controls';
@@ -23,7 +23,7 @@ type Phase =
 const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
 const errText = (err: unknown) => (err instanceof Error ? err.message : String(err));
 
-export function FaceDataPanel({ session }: { session: LiveSession }) {
+export function FaceDataPanel({ session }: { session: SessionPort }) {
   const [performers, setPerformers] = useState<FacePerformer[] | null>(null);
   const [performerId, setPerformerId] = useState<number | null>(null);
   const [name, setName] = useState('');

@@ -1,5 +1,5 @@
 /** fps and per-stage timings (median / 95th percentile over the last frames). */
-import type { SessionSnapshot } from '../app/liveSession';
+import type { SessionSnapshot } from '../session/port';
 
 const STAGE_LABELS: Record<string, string> = {
   capture: 'capture (main)',

@@ -2,10 +2,10 @@
  * One open take: transport (play, pause, step, loop), the timeline, hand edits of the expression
  * track with undo/redo (saved to the server after each edit), re-decoding with the current model
  * (the old track stays until Accept), and exports with progress. While it is open the characters
- * replay the take (LiveSession.setPlayback); Esc or "Back to live" hands them back.
+ * replay the take (SessionPort.setPlayback); Esc or "Back to live" hands them back.
  */
 import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
-import type { LiveSession } from '../../app/liveSession';
+import type { SessionPort } from '../../session/port';
 import type { ExpressionTrack, Take } from '../../takes/format';
 import { TakePlayer, type LoopRange } from '../../takes/player';
 import { deleteSegment, moveBoundary, relabelSegment } from '../../takes/track';
@@ -17,12 +17,12 @@ import { Timeline, type TimelineHandle } from './Timeline';
 import { formatTime } from './timelineGeometry';
 import { ExportBar } from './ExportBar';
 import { labelColour } from '../probabilityHistory';
-import { CANONICAL_LABELS } from '../../canonical/labels';
+import { CANONICAL_LABELS } from '../../classify/canonicalLabels';
 import { isTypingTarget } from '../keyboard';
 
 interface Props {
   take: Take;
-  session: LiveSession;
+  session: SessionPort;
   /** The characters on screen now (export defaults, the missing-character notice). */
   cutoutId: string;
   meshId: string;

@@ -4,7 +4,7 @@
  * the page's other panels are used; the server holds every take (web/src/takes/api.ts).
  */
 import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
-import type { LiveSession } from '../../app/liveSession';
+import type { SessionPort } from '../../session/port';
 import type { Take } from '../../takes/format';
 import { LiveTakeRecorder, type RecorderStatus } from '../../takes/liveRecorder';
 import { takesApi, type TakeSummary } from '../../takes/api';
@@ -15,7 +15,7 @@ import { isTypingTarget } from '../keyboard';
 import { errorFrom } from '../../api/client';
 
 interface Props {
-  session: LiveSession;
+  session: SessionPort;
   cutoutId: string;
   meshId: string;
 }

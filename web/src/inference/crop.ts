@@ -4,8 +4,8 @@
  * resampling, and outside the image the canvas is transparent black, read as grey 0, where OpenCV
  * replicates the border); parity is checked on the matrix and on everything computed from a crop.
  */
-import type { GreyCrop } from './appearance';
-import { CROP_SIZE_PX, type AffinePxToCrop } from './normalize';
+import type { GreyCrop } from '../features/appearance';
+import { CROP_SIZE_PX, type AffinePxToCrop } from '../features/normalize';
 
 /** grey = round(0.299 R + 0.587 G + 0.114 B), the formula recognition/features/crop.py uses. */
 export function rgbaToGrey(rgba: ArrayLike<number>, out: Uint8Array = new Uint8Array(rgba.length / 4)): Uint8Array {

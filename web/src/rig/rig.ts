@@ -9,7 +9,7 @@ import { BLENDSHAPE_COUNT, BLENDSHAPE_NAMES, blendshapeIndex, type BlendshapeNam
 import { LANDMARK_COUNT, LandmarkIndex } from '../geometry/landmarkGroups';
 import type { HeadPoseCamera } from '../geometry/pose';
 import { DEFAULT_ONE_EURO, oneEuroVectorStep, type OneEuroParams, type OneEuroVectorState } from '../smoothing/oneEuro';
-import type { RigFrame } from './types';
+import type { RigFrame } from './rigFrame';
 
 /** One tracked face, as the landmarker reports it (unmirrored camera image). */
 export interface TrackedFace {

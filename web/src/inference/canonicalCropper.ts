@@ -4,10 +4,10 @@
  * fer) are RGBA from one drawImage; the aligned crop (user-trained CNNs) is the recogniser's
  * 100 × 100 grey crop.
  */
-import { makeCrop } from '../features/crop';
+import { makeCrop } from './crop';
 import { normalizeFace, type NormalizedPoint } from '../features/normalize';
-import { cropPlacement, ferPlacement } from './faceBox';
-import type { CanonicalModelInfo, CropPixels } from './modelInfo';
+import { cropPlacement, ferPlacement } from '../canonical/faceBox';
+import type { CanonicalModelInfo, CropPixels } from '../canonical/modelInfo';
 
 /** Cuts the network's crop out of a frame (in the tracking worker, where the frame is). */
 export class CanonicalCropper {
@@ -40,7 +40,7 @@ export class CanonicalCropper {
     ctx.fillRect(0, 0, size, size);
     ctx.imageSmoothingQuality = 'high';
     // A VideoFrame is drawn through a window around the box (no copy), so the browser converts only
-    // that part of the frame to RGB (see features/crop.ts makeCrop for the measurement).
+    // that part of the frame to RGB (see inference/crop.ts makeCrop for the measurement).
     const sub = videoWindow(image, p.sx, p.sy, p.sw, p.sh);
     if (sub) {
       try {
