@@ -13,7 +13,7 @@ from server.take_format import (
     VECTORS_GENERATOR,
     VECTORS_PATH,
     TakeFormatError,
-    _js_number,
+    js_number,
     apply_variant,
     build_vectors,
     json_problem,
@@ -70,14 +70,14 @@ def test_nan_handed_over_in_memory_is_named_by_frame_and_field(vectors):
     ],
 )  # fmt: skip
 def test_numbers_are_written_as_javascript_writes_them(value, js):
-    assert _js_number(value) == js
+    assert js_number(value) == js
     assert to_json([value, value]) == f"[{js},{js}]"
 
 
 def test_number_lists_match_the_one_at_a_time_formatter():
     rng = random.Random(0)
     values = [round(rng.uniform(-1, 1) * 10 ** rng.randint(-8, 18), rng.randint(0, 9)) for _ in range(5000)]
-    assert to_json(values) == "[" + ",".join(_js_number(v) for v in values) + "]"
+    assert to_json(values) == "[" + ",".join(js_number(v) for v in values) + "]"
     assert all(float(s) == v for s, v in zip(to_json(values)[1:-1].split(","), values, strict=True))
 
 

@@ -1,10 +1,6 @@
 import { describe, expect, it } from 'vitest';
+import { seededRandom } from '../testing/random';
 import { decodeLabel, emissionProbabilities, hmmStep, initialHmmState, transitionMatrix, type HmmConfig, type TransitionParams } from './hmm';
-
-function lcg(seed: number) {
-  let s = seed >>> 0;
-  return () => (s = (s * 1664525 + 1013904223) >>> 0) / 2 ** 32;
-}
 
 const DEFAULT: TransitionParams = { neutralStay: 0.97, neutralLeave: 0.003, expressionStay: 1, expressionSwitch: 0 };
 
@@ -30,7 +26,7 @@ function run(cfg: HmmConfig, seq: number[][]): number[] {
 
 describe('transitionMatrix', () => {
   it('has rows summing to 1 and the seed\'s ties, for seeded random params', () => {
-    const rand = lcg(7);
+    const rand = seededRandom(7);
     for (const n of [2, 3, 5, 11]) {
       for (let t = 0; t < 50; t++) {
         const p = { neutralStay: rand(), neutralLeave: rand() * 10, expressionStay: rand() + 1e-3, expressionSwitch: rand() * 1e-3 };

@@ -4,14 +4,8 @@
  * a frame offered while one runs replaces the waiting one, older ones are dropped — so the decoded
  * face is never more than one frame behind and never queues up. Other requests are promises.
  *
- * Worker or main thread, measured with `npm run bench -- --face-model --seconds 8` (one page, three
- * interleaved rounds of landmarker-only / full + face mesh / full + semantic face in this worker /
- * full + semantic face on the main thread; 2 CPUs at load average ~9 from other jobs, shipped
- * browser preset): landmark model + decoder 0.55 ms median in the worker, 0.56 ms on the main
- * thread — the same compute — but throughput with the face shown was 0.85 × landmarker-only with
- * the worker against 0.77 on the main thread (face-mesh character: 0.94; an earlier run before
- * drawing moved into the animation frame: 0.73 vs 0.52). The worker's price is latency (round trip
- * ~13 ms median under that load), not frames. So: a worker; `window.mimicFaceModel.setThread`
+ * A worker rather than the main thread: the same compute, more frames shown (the price is a round
+ * trip of latency); docs/benchmarks.md has the measurement, and `window.mimicFaceModel.setThread`
  * keeps the comparison runnable.
  */
 import { StageStats } from '../inference/stageStats';

@@ -2,6 +2,7 @@
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
+import { seededRandom } from '../testing/random';
 import {
   blockSize,
   cellsOfRegions,
@@ -32,17 +33,6 @@ const REC = JSON.parse(readFileSync(path.resolve(import.meta.dirname, '../../../
 const FRAME = normalizeFace(REC.landmarks_normalized.map(([x, y, z]) => ({ x, y, z })), REC.image_width_px, REC.image_height_px) as FaceFrame;
 const ALL: BlockName[] = ['eq5', 'mesh', 'blendshapes', 'hog', 'lbp'];
 const D = ALL.reduce((s, b) => s + blockSize(b), 0);
-
-function rng(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 /** Random crops of different character: noise, smooth, flat patches, the real face crop. */
 function randomCrop(r: () => number, kind: number): Uint8Array {
@@ -90,7 +80,7 @@ describe('neededRegions', () => {
 
 describe('pruned appearance features', () => {
   it('equal the full features at every selected index (random crops, random selections)', () => {
-    const r = rng(42);
+    const r = seededRandom(42);
     for (let trial = 0; trial < 24; trial++) {
       const crop = randomCrop(r, trial % 4);
       const pHog = [0, 0.002, 0.02, 0.3, 1][trial % 5];
@@ -110,7 +100,7 @@ describe('pruned appearance features', () => {
   });
 
   it('computes whole regions bit-identically and leaves the others 0', () => {
-    const r = rng(7);
+    const r = seededRandom(7);
     const crop = randomCrop(r, 1);
     const regions = REGIONS.map((_, k) => k).filter(() => r() < 0.3);
     const fullHog = hogFeatures(crop);

@@ -63,9 +63,8 @@ let latestCanonical: CanonicalResult | null = null;
 let canonicalInferMs: number | undefined;
 /**
  * Frames tracked since the last crop was sent: the network sees every fourth frame at most, the HMM
- * (and, for the cnn block, the last embedding) carries the rest. On 2 cores shared with other jobs
- * (load 6-19) every 4th instead of every 3rd raised full / landmarker-only from 0.73 to 0.88 (means of
- * 3 and 5 `npm run bench` runs); with little load both reach the camera's 30 fps.
+ * (and, for the cnn block, the last embedding) carries the rest. Every 4th rather than every 3rd
+ * leaves the landmarker more of a loaded machine (docs/benchmarks.md).
  */
 let framesSinceCrop = 0;
 let canonicalPaused = false;

@@ -1,14 +1,10 @@
 import { describe, expect, it } from 'vitest';
+import { seededRandom } from '../testing/random';
 import { BLENDSHAPE_COUNT, blendshapeIndex, type BlendshapeName } from '../geometry/blendshapes';
 import { LANDMARK_COUNT, LandmarkIndex } from '../geometry/landmarkGroups';
 import { DEFAULT_RIG_SETTINGS, INITIAL_RIG_STATE, calibrateRest, deriveRig, resetRest, type RigState, type TrackedFace } from './rig';
 
 const ASPECT = 4 / 3;
-
-function lcg(seed: number) {
-  let s = seed >>> 0;
-  return () => ((s = (s * 1664525 + 1013904223) >>> 0) / 2 ** 32);
-}
 
 /** A face whose key landmarks sit at a centre and width (fractions of the image). */
 function face(opts: { cx?: number; cy?: number; width?: number; bs?: Partial<Record<BlendshapeName, number>>; yawRad?: number; rollRad?: number } = {}): TrackedFace {
@@ -142,7 +138,7 @@ describe('deriveRig', () => {
   });
 
   it('smooths jitter at rest (seeded noise) and does not mutate its input state', () => {
-    const rand = lcg(3);
+    const rand = seededRandom(3);
     let s = INITIAL_RIG_STATE;
     const raws: number[] = [];
     const outs: number[] = [];

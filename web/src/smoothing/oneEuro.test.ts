@@ -1,10 +1,6 @@
 import { describe, expect, it } from 'vitest';
+import { seededRandom } from '../testing/random';
 import { DEFAULT_ONE_EURO, oneEuroStep, oneEuroVectorStep, type OneEuroState } from './oneEuro';
-
-function lcg(seed: number) {
-  let s = seed >>> 0;
-  return () => ((s = (s * 1664525 + 1013904223) >>> 0) / 2 ** 32);
-}
 
 function std(xs: number[]) {
   const m = xs.reduce((a, b) => a + b, 0) / xs.length;
@@ -17,7 +13,7 @@ describe('oneEuroStep', () => {
   });
 
   it('cuts jitter at rest by a large factor (seeded noise)', () => {
-    const rand = lcg(1);
+    const rand = seededRandom(1);
     let s: OneEuroState | null = null;
     const raw: number[] = [];
     const out: number[] = [];
@@ -49,7 +45,7 @@ describe('oneEuroStep', () => {
 
 describe('oneEuroVectorStep', () => {
   it('matches the scalar filter channel by channel and leaves the previous state untouched', () => {
-    const rand = lcg(7);
+    const rand = seededRandom(7);
     let vec: ReturnType<typeof oneEuroVectorStep> | null = null;
     const scalar: (OneEuroState | null)[] = [null, null, null];
     for (let i = 0; i < 50; i++) {

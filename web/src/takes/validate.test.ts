@@ -28,7 +28,7 @@ const VECTORS = JSON.parse(readFileSync(path.resolve(import.meta.dirname, '../..
   invalid: Variant[];
 };
 
-/** The same edits as server/take_format.py apply_variant. */
+/** The same edits as server/take_format/vectors.py apply_variant. */
 function applyVariant(text: string, v: Variant): string {
   if (v.text !== undefined) return v.text;
   if (v.truncate !== undefined) return text.slice(0, v.truncate);

@@ -3,7 +3,7 @@
  * throw TakeFormatError with a message for the user (what is wrong, where, what to do);
  * `serializeTake` writes the canonical text (stable key order, one frame per line).
  *
- * Port of server/take_format.py (the reference): the same rules, limits and messages, pinned by
+ * Port of server/take_format/ (the reference): the same rules, limits and messages, pinned by
  * tests/vectors/take_v1.json. A take the server exports and one this module writes are byte-identical.
  */
 import { BLENDSHAPE_COUNT } from '../geometry/blendshapes';
