@@ -1,4 +1,8 @@
-"""The application factory: ``create_app(settings)`` wires storage, API, web app and middleware."""
+"""The application factory: ``create_app(settings)`` wires storage, API, web app and middleware.
+
+The training function is the one thing given by code rather than settings: the default trains the
+real recogniser; tests pass their own (slow, failing, never-ending) to exercise the job runner.
+"""
 
 from __future__ import annotations
 
@@ -13,10 +17,10 @@ from server import __version__, db
 from server.api import create_api
 from server.headers import SecurityHeadersMiddleware
 from server.logs import RequestLogMiddleware, log_event
-from server.settings import Settings
 from server.face_data import sweep_face_data
+from server.settings import Settings
 from server.storage import sweep_leftovers
-from server.training import JobRunner
+from server.training import DEFAULT_TRAINING_FUNCTION, JobRunner, TrainingFunction
 from server.web import WebApp
 
 log = logging.getLogger("mimic.server")
@@ -28,8 +32,12 @@ GZIP_LEVEL = 6  # measured: level 9 costs ~2x the CPU for <1% smaller JS
 GZIP_EXCLUDED_TYPES = (*DEFAULT_EXCLUDED_CONTENT_TYPES, "application/wasm", "application/octet-stream")
 
 
-def create_app(settings: Settings) -> FastAPI:
-    """Build the ASGI app for ``settings``; the database is created or migrated when it starts."""
+def create_app(settings: Settings, training_function: TrainingFunction = DEFAULT_TRAINING_FUNCTION) -> FastAPI:
+    """Build the ASGI app for ``settings``; the database is created or migrated when it starts.
+
+    ``training_function`` runs in each training job's worker process, so it must be a module-level
+    function (the worker imports it by name).
+    """
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[dict]:
@@ -38,7 +46,7 @@ def create_app(settings: Settings) -> FastAPI:
             interrupted = JobRunner.fail_interrupted(conn)
             swept = sweep_leftovers(settings.data_dir, conn)
             swept_face = sweep_face_data(settings.data_dir, conn)
-        jobs = JobRunner(settings.data_dir, settings.db_path, settings.training_function, settings.training_workers)
+        jobs = JobRunner(settings.data_dir, settings.db_path, training_function, settings.training_workers)
         log_event(
             log,
             "mimic started",

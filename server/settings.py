@@ -14,8 +14,9 @@ from typing import Literal
 from pydantic import Field, ValidationError, field_validator, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+from common.data_folder import DATABASE_FILENAME
+
 REPO_ROOT = Path(__file__).resolve().parents[1]
-DATABASE_FILENAME = "mimic.sqlite3"
 
 # Which flag or variable sets each field, so an error can tell the user what to change.
 _FIELD_SOURCES = {
@@ -30,10 +31,7 @@ _FIELD_SOURCES = {
     "max_import_bytes": "MIMIC_MAX_IMPORT_BYTES",
     "training_workers": "MIMIC_TRAINING_WORKERS",
     "min_frames_per_expression": "MIMIC_MIN_FRAMES_PER_EXPRESSION",
-    "training_function": "MIMIC_TRAINING_FUNCTION",
 }
-
-DEFAULT_TRAINING_FUNCTION = "recognition.classify.train:train_expression_model"
 
 
 def is_loopback_host(host: str) -> bool:
@@ -74,11 +72,6 @@ class Settings(BaseSettings):
     training_workers: int = Field(2, ge=1, le=64, description="Training jobs that may run at once, one process each.")
     min_frames_per_expression: int = Field(
         10, ge=1, description="Frames every expression (neutral included) needs before a set can be trained."
-    )
-    training_function: str = Field(
-        DEFAULT_TRAINING_FUNCTION,
-        pattern=r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$",
-        description="'module:function' a training worker calls; same signature as train_expression_model.",
     )
 
     @field_validator("host")

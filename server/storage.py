@@ -1,4 +1,4 @@
-"""Files in the data folder: atomic writes, recording arrays, content hashes, leftover sweeping.
+"""Files in the data folder: recording arrays, content hashes, leftover sweeping.
 
 Layout under ``data_dir``::
 
@@ -6,8 +6,7 @@ Layout under ``data_dir``::
     models/<uuid>.json            a trained model, as written by recognition.classify.model
     models/<uuid>.meta.json       its metadata sidecar
 
-A file is always written next to its final name as ``.tmp-*``, fsynced, renamed into place and the
-folder fsynced, so a reader sees the old file or the new one, never half of one. The database row
+Every file is written atomically (:func:`common.data_folder.atomic_write`). The database row
 that points at a file is committed only after the rename; a crash in between leaves an unreferenced
 file, which :func:`sweep_leftovers` removes at the next start.
 """
@@ -16,61 +15,21 @@ from __future__ import annotations
 
 import hashlib
 import io
-import json
-import os
 import sqlite3
-import tempfile
-import uuid
 from dataclasses import dataclass
-from datetime import UTC, datetime
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
+from common.data_folder import TMP_PREFIX
 from server import __version__
+from server.queries import models, recordings
 
 RECORDINGS_DIR = "recordings"
 MODELS_DIR = "models"
-TMP_PREFIX = ".tmp-"
 LANDMARK_COUNT = 478
 CROP_SIZE = 100  # recognition.features.normalize.CROP_SIZE_PX: the 100x100 grey face crop
-
-
-def now_iso() -> str:
-    """UTC time as stored in the database (millisecond ISO 8601 with Z)."""
-    return datetime.now(UTC).isoformat(timespec="milliseconds").replace("+00:00", "Z")
-
-
-def _fsync_dir(folder: Path) -> None:
-    # Makes the rename itself durable; not possible (nor needed) on every platform.
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
-def atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` so that a crash leaves either the old content or the new, whole."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=TMP_PREFIX)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    _fsync_dir(path.parent)
 
 
 def remove_quietly(data_dir: Path, *relative: str | None) -> None:
@@ -78,11 +37,6 @@ def remove_quietly(data_dir: Path, *relative: str | None) -> None:
     for rel in relative:
         if rel:
             (data_dir / rel).unlink(missing_ok=True)
-
-
-def new_file_name(folder: str, suffix: str) -> str:
-    """A fresh relative path; random so that writing it never collides with a committed file."""
-    return f"{folder}/{uuid.uuid4().hex}{suffix}"
 
 
 @dataclass(frozen=True)
@@ -174,19 +128,12 @@ def code_version() -> str:
     return f"{__version__}+recognition.{h.hexdigest()[:12]}"
 
 
-def dumps(data: Any) -> bytes:
-    """Compact JSON without NaN (a model or sidecar must stay readable by browsers' JSON.parse)."""
-    return json.dumps(data, separators=(",", ":"), allow_nan=False).encode()
-
-
 def sweep_leftovers(data_dir: Path, conn: sqlite3.Connection) -> list[str]:
     """Remove temp files and files no row references (left by a crash between write and commit).
 
     Only called at startup, before any request can be writing a file. Returns what was removed.
     """
-    referenced = {row[0] for row in conn.execute("SELECT file FROM recordings")}
-    for row in conn.execute("SELECT file, meta_file FROM models"):
-        referenced.update(row)
+    referenced = recordings.all_files(conn) | models.all_files(conn)
     removed = []
     for folder in (RECORDINGS_DIR, MODELS_DIR):
         base = data_dir / folder

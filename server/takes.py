@@ -30,8 +30,9 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from common.data_folder import atomic_write, fsync_dir
 from server import db as dbm
-from server.storage import _fsync_dir, atomic_write
+from server.queries import takes as rows
 from server.take_format import (
     CANONICAL_LABELS,
     TAKE_FORMAT,
@@ -111,7 +112,7 @@ def append_frame_lines(data_dir: Path, take_id: int, committed_bytes: int, lines
     finally:
         os.close(fd)
     if created:
-        _fsync_dir(folder)
+        fsync_dir(folder)
     return committed_bytes + len(data)
 
 
@@ -199,18 +200,14 @@ def finalize_from_frames(data_dir: Path, row: sqlite3.Row) -> dict[str, Any]:
 def recover_stale(conn: sqlite3.Connection, data_dir: Path) -> list[int]:
     """Mark every interrupted recording "recovered", with what its saved frames say; returns their ids."""
     recovered = []
-    for row in conn.execute("SELECT * FROM takes WHERE status = 'recording'").fetchall():
+    for row in rows.recording(conn):
         if not is_stale(row):
             continue
         header = finalize_from_frames(data_dir, row)
         write_header(data_dir, row["id"], header)
         with dbm.transaction(conn):
             # Re-checked under the write lock: an append may have arrived since.
-            changed = conn.execute(
-                "UPDATE takes SET status = 'recovered', duration_ms = ?, fps = ?, track_origin = ? "
-                "WHERE id = ? AND status = 'recording' AND updated_at = ?",
-                (header["durationMs"], header["fps"], header["track"] and "live", row["id"], row["updated_at"]),
-            ).rowcount
+            changed = rows.mark_recovered(conn, row, header["durationMs"], header["fps"], header["track"] and "live")
         if changed:
             recovered.append(row["id"])
     return recovered

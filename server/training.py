@@ -5,17 +5,16 @@ of memory) is broken for every other job; here a dead worker fails only its own 
 of ``training_workers`` supervisor threads bounds how many run at once; the rest wait as 'queued'.
 
 The worker gets file paths and hashes, loads the recordings itself, calls the training function
-named by ``Settings.training_function`` and sends the model JSON back over a pipe. Only the
-supervisor writes: progress into the job row, then the model file and its sidecar (atomic
-write-then-rename) and one transaction that adds the model row, makes it the set's current model
-and marks the job succeeded. A worker that dies before that leaves nothing behind in the models
-folder, and the set's previous model untouched.
+the app was created with (``create_app(settings, training_function=...)``; tests pass their own)
+and sends the model JSON back over a pipe. Only the supervisor writes: progress into the job row,
+then the model file and its sidecar (atomic write-then-rename) and one transaction that adds the
+model row, makes it the set's current model and marks the job succeeded. A worker that dies before
+that leaves nothing behind in the models folder, and the set's previous model untouched.
 """
 
 from __future__ import annotations
 
 import hashlib
-import importlib
 import inspect
 import json
 import logging
@@ -29,8 +28,11 @@ from contextlib import closing
 from pathlib import Path
 from typing import Any
 
+from common.data_folder import atomic_write, dumps, new_file_name
+from recognition.classify.train import train_expression_model
 from server import db
-from server.storage import MODELS_DIR, atomic_write, code_version, dumps, new_file_name, now_iso, remove_quietly
+from server.queries import jobs, models, sets
+from server.storage import MODELS_DIR, code_version, remove_quietly
 
 log = logging.getLogger("mimic.training")
 
@@ -39,13 +41,13 @@ POLL_S = 0.25  # how often a supervisor checks its worker when no message arrive
 P_STARTED, P_LOADED, P_TRAINED, P_SAVED = 0.02, 0.1, 0.9, 1.0
 
 
-def load_function(path: str) -> Callable[..., Any]:
-    """Import ``'module:function'``."""
-    module, _, name = path.partition(":")
-    return getattr(importlib.import_module(module), name)
+TrainingFunction = Callable[..., Any]
+"""``train_expression_model``'s signature (recordings, feature_schema=, neutral_label=, config=[, progress=]);
+a module-level function, so the spawned worker can import it by name when it is pickled."""
+DEFAULT_TRAINING_FUNCTION: TrainingFunction = train_expression_model
 
 
-def _worker_main(conn: Any, function_path: str, payload: dict[str, Any]) -> None:
+def _worker_main(conn: Any, train: TrainingFunction, payload: dict[str, Any]) -> None:
     """Entry point of the spawned worker: load, train, send the model JSON (or the error) back."""
     # Training is CPU-bound for seconds; keep the server process and the browser responsive.
     try:
@@ -76,7 +78,6 @@ def _worker_main(conn: Any, function_path: str, payload: dict[str, Any]) -> None
                 raise RuntimeError(f"recording {item['id']} changed while training; start training again")
             x = rec.features(payload["blocks"])
             recordings.append(LabelledRecording(np.asarray(x), [item["label"]] * x.shape[0]))
-        train = load_function(function_path)
         kwargs: dict[str, Any] = {
             "feature_schema": payload["featureSchema"],
             "neutral_label": payload["neutralLabel"],
@@ -116,10 +117,10 @@ SINGLE_THREAD_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS
 class JobRunner:
     """Runs training jobs in worker processes, at most ``max_workers`` at once."""
 
-    def __init__(self, data_dir: Path, db_path: Path, function_path: str, max_workers: int) -> None:
+    def __init__(self, data_dir: Path, db_path: Path, training_function: TrainingFunction, max_workers: int) -> None:
         self.data_dir = data_dir
         self.db_path = db_path
-        self.function_path = function_path
+        self.training_function = training_function
         self._pool = ThreadPoolExecutor(max_workers=max_workers, thread_name_prefix="mimic-train")
         self._lock = threading.Lock()
         self._futures: dict[int, Future] = {}
@@ -137,12 +138,7 @@ class JobRunner:
     def fail_interrupted(conn) -> int:
         """Mark jobs a previous server run left queued or running as failed; returns how many."""
         with db.transaction(conn):
-            return conn.execute(
-                "UPDATE training_jobs SET status = 'failed', worker_pid = NULL, finished_at = ?,"
-                " error = 'the server stopped before this job finished; nothing was saved, start training again'"
-                " WHERE status IN ('queued', 'running')",
-                (now_iso(),),
-            ).rowcount
+            return jobs.fail_interrupted(conn)
 
     def submit(self, job_id: int) -> None:
         """Queue a job already recorded as 'queued'."""
@@ -176,16 +172,13 @@ class JobRunner:
 
     # --- one job --------------------------------------------------------------------------------
 
-    def _update(self, job_id: int, sql: str, params: tuple) -> None:
+    def _update(self, write: Callable[..., None], job_id: int, *args: Any) -> None:
+        """One write to the job's row (a ``server.queries.jobs`` function), on its own connection."""
         with closing(db.connect(self.db_path)) as conn, db.transaction(conn):
-            conn.execute(f"UPDATE training_jobs SET {sql} WHERE id = ?", (*params, job_id))
+            write(conn, job_id, *args)
 
     def _finish_failed(self, job_id: int, message: str) -> None:
-        self._update(
-            job_id,
-            "status = 'failed', error = ?, worker_pid = NULL, finished_at = ?",
-            (message, now_iso()),
-        )
+        self._update(jobs.mark_failed, job_id, message)
         log.warning("training job failed", extra={"fields": {"job_id": job_id, "error": message}})
 
     def _run(self, job_id: int) -> None:
@@ -201,14 +194,14 @@ class JobRunner:
 
     def _supervise(self, job_id: int) -> None:
         with closing(db.connect(self.db_path)) as conn:
-            row = conn.execute("SELECT status, config FROM training_jobs WHERE id = ?", (job_id,)).fetchone()
+            row = jobs.get(conn, job_id)
         if row is None or row["status"] != "queued":
             return  # its set was deleted meanwhile
         payload = {**json.loads(row["config"]), "dataDir": str(self.data_dir)}
 
         receiver, sender = self._context.Pipe(duplex=False)
         process = self._context.Process(
-            target=_worker_main, args=(sender, self.function_path, payload), name=f"mimic-train-{job_id}", daemon=True
+            target=_worker_main, args=(sender, self.training_function, payload), name=f"mimic-train-{job_id}", daemon=True
         )
         with self._lock:
             if self._closing:
@@ -217,11 +210,7 @@ class JobRunner:
             process.start()
             self._processes[job_id] = process
         sender.close()  # so the receiver sees EOF as soon as the worker is gone
-        self._update(
-            job_id,
-            "status = 'running', worker_pid = ?, started_at = ?, stage = 'starting the worker process', progress = 0",
-            (process.pid, now_iso()),
-        )
+        self._update(jobs.mark_running, job_id, process.pid)
         stage, result, error = "starting the worker process", None, None
         with receiver:
             while True:
@@ -235,7 +224,7 @@ class JobRunner:
                     break
                 if kind == "progress":
                     fraction, stage = body
-                    self._update(job_id, "progress = ?, stage = ?", (fraction, stage))
+                    self._update(jobs.set_progress, job_id, fraction, stage)
                 elif kind == "result":
                     result = body[0]
                 elif kind == "error":
@@ -257,10 +246,10 @@ class JobRunner:
     def _store(self, job_id: int, payload: dict[str, Any], document: dict[str, Any]) -> None:
         from recognition.classify.model import model_from_json
 
-        self._update(job_id, "progress = ?, stage = 'saving the model'", (0.95,))
+        self._update(jobs.set_progress, job_id, 0.95, "saving the model")
         model = model_from_json(document)  # never make a model current that a client cannot load
         data = dumps(document)
-        created = now_iso()
+        created = db.now_iso()
         metadata = {
             "format": "mimic.expression-model-metadata",
             "version": 1,
@@ -293,34 +282,6 @@ def write_model_files(data_dir: Path, data: bytes, metadata: dict[str, Any]) -> 
     return model_file, meta_file
 
 
-def insert_model(
-    conn, set_id: int, files: tuple[str, str], size: int, metadata: dict[str, Any], job_id: int | None
-) -> int:
-    """Add the model row (next version of the set) and make it current; call inside a transaction."""
-    version = conn.execute("SELECT coalesce(max(version), 0) + 1 FROM models WHERE set_id = ?", (set_id,)).fetchone()[0]
-    model_id = conn.execute(
-        "INSERT INTO models (set_id, version, file, meta_file, labels, feature_schema, feature_schema_version,"
-        " training_data_hash, code_version, sha256, size_bytes, job_id, created_at)"
-        " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-        (
-            set_id,
-            version,
-            *files,
-            json.dumps(metadata["labels"]),
-            json.dumps(metadata["featureSchema"]),
-            metadata["featureSchemaVersion"],
-            metadata["trainingDataHash"],
-            metadata["codeVersion"],
-            metadata["modelSha256"],
-            size,
-            job_id,
-            metadata["createdAt"],
-        ),
-    ).lastrowid
-    conn.execute("UPDATE expression_sets SET current_model_id = ?, updated_at = ? WHERE id = ?", (model_id, now_iso(), set_id))
-    return model_id
-
-
 def store_model(
     data_dir: Path, db_path: Path, set_id: int, data: bytes, metadata: dict[str, Any], *, job_id: int | None
 ) -> int | None:
@@ -332,16 +293,12 @@ def store_model(
     files = write_model_files(data_dir, data, metadata)
     try:
         with closing(db.connect(db_path)) as conn, db.transaction(conn):
-            if conn.execute("SELECT 1 FROM expression_sets WHERE id = ?", (set_id,)).fetchone() is None:
+            if sets.get(conn, set_id) is None:
                 remove_quietly(data_dir, *files)
                 return None
-            model_id = insert_model(conn, set_id, files, len(data), metadata, job_id)
+            model_id = models.insert(conn, set_id, files, len(data), metadata, job_id)
             if job_id is not None:
-                conn.execute(
-                    "UPDATE training_jobs SET status = 'succeeded', progress = 1, stage = 'done', model_id = ?,"
-                    " worker_pid = NULL, finished_at = ? WHERE id = ?",
-                    (model_id, now_iso(), job_id),
-                )
+                jobs.mark_succeeded(conn, job_id, model_id)
             return model_id
     except BaseException:
         remove_quietly(data_dir, *files)

@@ -7,7 +7,7 @@ import zipfile
 
 import pytest
 
-from server.assets.canonical_mesh import (
+from common.canonical_mesh import (
     METADATA_ENTRY,
     MeshFormatError,
     mesh_to_json,

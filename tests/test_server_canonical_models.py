@@ -8,8 +8,8 @@ import json
 import pytest
 from fastapi.testclient import TestClient
 
+from common.model_install import install_model, models_dir
 from server.app import create_app
-from server.canonical_models import install_model, models_dir
 from server.settings import Settings
 
 ONNX = b"\x08\x07fake-onnx-bytes" * 50

@@ -25,10 +25,9 @@ from tests.server_kit import make_settings
 BLOCKS = ["eq5", "mesh", "blendshapes"]  # 103 values: trains in well under a second
 EXPRESSIONS = ["wink", "smile", "tongue out"]
 FRAMES = 20
-HERE = __name__  # the spawned worker imports the training functions below by this module name
 
 
-# --- training functions injected through Settings.training_function (run in the worker process) ----
+# --- training functions injected through create_app (module-level: the spawned worker imports them) --
 
 
 def train_after_pause(recordings, **kwargs):
@@ -246,8 +245,8 @@ def test_new_set_defaults_to_every_schema_block(client):
 
 
 def test_jobs_run_in_worker_processes_several_at_once(tmp_path):
-    settings = make_settings(tmp_path, training_function=f"{HERE}:train_after_pause", training_workers=2)
-    with TestClient(create_app(settings)) as client:
+    settings = make_settings(tmp_path, training_workers=2)
+    with TestClient(create_app(settings, training_function=train_after_pause)) as client:
         sets = [fill_set(client, create_set(client, name=f"s{i}"), seed=i) for i in range(3)]
         jobs = [train(client, s["id"]) for s in sets]
         deadline = time.monotonic() + 30
@@ -279,8 +278,7 @@ def test_killed_worker_fails_the_job_and_keeps_the_previous_model(tmp_path):
         document = client.get(f"/api/models/{first['modelId']}/document").content
 
     # Same data folder, a training function that never returns: the worker is killed mid-training.
-    settings = make_settings(tmp_path, training_function=f"{HERE}:train_forever")
-    with TestClient(create_app(settings)) as client:
+    with TestClient(create_app(settings, training_function=train_forever)) as client:
         job = train(client, s["id"])
         running = wait_job(client, job["id"], timeout=30, until=("running",))
         deadline = time.monotonic() + 30
@@ -303,8 +301,8 @@ def test_killed_worker_fails_the_job_and_keeps_the_previous_model(tmp_path):
 
 
 def test_training_error_is_reported_on_the_job(tmp_path):
-    settings = make_settings(tmp_path, training_function=f"{HERE}:train_and_raise")
-    with TestClient(create_app(settings)) as client:
+    settings = make_settings(tmp_path)
+    with TestClient(create_app(settings, training_function=train_and_raise)) as client:
         s = fill_set(client, create_set(client))
         failed = wait_job(client, train(client, s["id"])["id"])
         assert failed["status"] == "failed"

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
+from common.face_data import FACE_DATA_DIR
 from server.app import create_app
-from server.face_data import FACE_DATA_DIR, MAX_FRAMES_PER_UPLOAD, sweep_face_data
+from server.face_data import MAX_FRAMES_PER_UPLOAD, sweep_face_data
 from server.settings import Settings
 
 CONSENT = "I agree that Mimic stores my face landmarks and blendshapes on this computer to train face models."

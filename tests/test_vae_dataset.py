@@ -8,7 +8,7 @@ import pytest
 from training.vae.blendweights import fill_missing_blendweights, rigid_align, solve_blendweights
 from training.vae.dataset import DatasetError, export_csv, load_csv, read_obj, split_identities, write_obj
 from training.vae.synthetic import FaceData
-from training.vae.topology import BLENDSHAPE_COUNT, BLENDSHAPE_INDEX, BLENDSHAPE_NAMES
+from common.blendshapes import BLENDSHAPE_COUNT, BLENDSHAPE_INDEX, BLENDSHAPE_NAMES
 
 V = 30  # a small shared topology: the importer does not need MediaPipe's
 

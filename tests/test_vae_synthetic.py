@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from training.vae.topology import BLENDSHAPE_COUNT, BLENDSHAPE_INDEX, TopologyMissing, load_topology
+from common.blendshapes import BLENDSHAPE_COUNT, BLENDSHAPE_INDEX
+from training.vae.topology import TopologyMissing, load_topology
 
 
 @pytest.fixture(scope="module")

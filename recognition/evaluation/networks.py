@@ -76,10 +76,10 @@ def _user_network(path: Path) -> Network:
     if not side_path.is_file():
         raise NetworkError(f"--canonical {path}: no sidecar {side_path.name} next to it, so nothing says how to feed it; "
                            "export it with python -m training.cnn.export CKPT --out m.onnx --install and pass the installed file")
-    # The server's own sidecar model, so the eval accepts exactly what the app lists.
+    # The app's own sidecar model, so the eval accepts exactly what the app lists.
     from pydantic import ValidationError
 
-    from server.canonical_models import CanonicalModelSidecar
+    from common.model_install import CanonicalModelSidecar
 
     try:
         side = CanonicalModelSidecar.model_validate(json.loads(side_path.read_text()))

@@ -140,7 +140,7 @@ export function ensureLandmarkerBundle() {
     log('landmarker', `verified sha256 ${LANDMARKER.sha256.slice(0, 12)}…`);
   }
   if (!fs.existsSync(meshJson) || fs.statSync(meshJson).mtimeMs < fs.statSync(dest).mtimeMs) {
-    run(PYTHON, ['-m', 'server.assets.canonical_mesh', dest, meshJson]);
+    run(PYTHON, ['-m', 'common.canonical_mesh', dest, meshJson]);
   }
   const sidecar = {
     file: 'face_landmarker.task',

@@ -1,7 +1,7 @@
 """GET /api/canonical-models: the user-trained canonical networks the settings can choose, and their files.
 
 A network is installed into the data folder by ``python -m training.cnn.export CKPT --out m.onnx
---install`` (see :mod:`server.canonical_models`); the listing names every file it cannot offer and
+--install`` (see :mod:`common.model_install`); the listing names every file it cannot offer and
 why, so the page can say so while the built-in networks keep working.
 """
 
@@ -11,12 +11,10 @@ from typing import Annotated
 
 from fastapi import APIRouter, HTTPException, Path
 from fastapi.responses import FileResponse
-from pydantic import BaseModel, ConfigDict
-from pydantic.alias_generators import to_camel
-
+from common.model_install import ID_PATTERN
+from server.api.common import ErrorResponse, Wire
 from server.api.deps import AppSettings
-from server.api.schemas import ErrorResponse
-from server.canonical_models import ID_PATTERN, list_models, model_file
+from server.canonical_models import list_models, model_file
 
 _ERRORS = {
     404: {"model": ErrorResponse, "description": "No usable model with that id."},
@@ -27,11 +25,7 @@ router = APIRouter(prefix="/canonical-models", tags=["canonical models"], respon
 ModelId = Annotated[str, Path(alias="modelId", pattern=ID_PATTERN, description="The model's id (its file name without .onnx).")]
 
 
-class _Wire(BaseModel):
-    model_config = ConfigDict(alias_generator=to_camel, populate_by_name=True, serialize_by_alias=True)
-
-
-class CanonicalModelInputPublic(_Wire):
+class CanonicalModelInputPublic(Wire):
     name: str
     shape: list[int | str]
     layout: str
@@ -39,7 +33,7 @@ class CanonicalModelInputPublic(_Wire):
     crop: str
 
 
-class CanonicalModelPublic(_Wire):
+class CanonicalModelPublic(Wire):
     """One usable network: how to feed it, and where its file is."""
 
     id: str
@@ -51,12 +45,12 @@ class CanonicalModelPublic(_Wire):
     sha256: str
 
 
-class CanonicalModelProblemPublic(_Wire):
+class CanonicalModelProblemPublic(Wire):
     file: str
     message: str
 
 
-class CanonicalModelList(_Wire):
+class CanonicalModelList(Wire):
     models: list[CanonicalModelPublic]
     problems: list[CanonicalModelProblemPublic]
 

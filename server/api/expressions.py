@@ -13,23 +13,32 @@ from __future__ import annotations
 
 import hashlib
 import json
-import re
 import sqlite3
 from pathlib import Path as FsPath
 from typing import Annotated, Any
 
 from fastapi import APIRouter, HTTPException, Path, Query, Response
-from pydantic.alias_generators import to_camel
 
+from common.data_folder import atomic_write, dumps, new_file_name
 from recognition.classify.model import ModelFormatError, model_from_json
 from recognition.features.schema import BLOCK_NAMES, FEATURE_SCHEMA_VERSION, HANDCRAFTED_BLOCK_NAMES, block_size
 from server import db as dbm
+from server.api.common import (
+    ERRORS,
+    TOO_LARGE,
+    ErrorResponse,
+    SetId,
+    download_name,
+    found,
+    operation_id,
+    set_or_404,
+    set_training_hash,
+)
 from server.api.deps import AppSettings, Db, Jobs
 from server.api.schemas import (
     EXPORT_FORMAT,
     EXPORT_VERSION,
     NEUTRAL,
-    ErrorResponse,
     ExpressionCreate,
     ExpressionPublic,
     ExpressionSetCreate,
@@ -41,38 +50,17 @@ from server.api.schemas import (
     RecordingData,
     RecordingPublic,
 )
+from server.queries import expressions, jobs as job_rows, models, recordings, sets
+from server.queries.recordings import StoredFile
+from server.db import now_iso
 from server.recordings import UploadError, parse_recording, recording_to_wire
-from server.storage import (
-    RECORDINGS_DIR,
-    RecordingArrays,
-    atomic_write,
-    code_version,
-    dumps,
-    encode_recording,
-    load_recording,
-    new_file_name,
-    now_iso,
-    remove_quietly,
-    training_data_hash,
-)
-from server.training import insert_model, write_model_files
+from server.storage import RECORDINGS_DIR, RecordingArrays, code_version, encode_recording, load_recording, remove_quietly
+from server.training import write_model_files
 
-
-def operation_id(route) -> str:
-    """``create_expression_set`` -> ``createExpressionSet``: the names a generated client exposes."""
-    return to_camel(route.name)
-
-
-_ERRORS = {
-    404: {"model": ErrorResponse, "description": "An id in the path does not exist."},
-    422: {"model": ErrorResponse, "description": "The request is invalid; detail names the problem."},
-}
 _CONFLICT = {409: {"model": ErrorResponse, "description": "Conflicts with what is stored (e.g. a duplicate name)."}}
-_TOO_LARGE = {413: {"model": ErrorResponse, "description": "The body is over the server's size limit."}}
 
-router = APIRouter(tags=["expressions"], responses=_ERRORS, generate_unique_id_function=operation_id)
+router = APIRouter(tags=["expressions"], responses=ERRORS, generate_unique_id_function=operation_id)
 
-SetId = Annotated[int, Path(alias="setId", description="Expression set id.")]
 ExpressionId = Annotated[int, Path(alias="expressionId", description="Expression id.")]
 RecordingId = Annotated[int, Path(alias="recordingId", description="Recording id.")]
 
@@ -80,78 +68,31 @@ RecordingId = Annotated[int, Path(alias="recordingId", description="Recording id
 # --- lookups --------------------------------------------------------------------------------------
 
 
-def row_or_404(db: sqlite3.Connection, sql: str, row_id: int, what: str) -> sqlite3.Row:
-    """The one row `sql` selects for `row_id`, or a 404 that names the kind of thing and its id."""
-    row = db.execute(sql, (row_id,)).fetchone()
-    if row is None:
-        raise HTTPException(404, f"{what} {row_id} does not exist")
-    return row
-
-
-def get_set_row(db: sqlite3.Connection, set_id: int) -> sqlite3.Row:
-    """The set's row, or a 404 naming the id."""
-    return row_or_404(db, "SELECT * FROM expression_sets WHERE id = ?", set_id, "expression set")
-
-
 def _expression_row(db: sqlite3.Connection, expression_id: int) -> sqlite3.Row:
-    return row_or_404(db, "SELECT * FROM expressions WHERE id = ?", expression_id, "expression")
+    return found(expressions.get(db, expression_id), "expression", expression_id)
 
 
 def _recording_row(db: sqlite3.Connection, recording_id: int) -> sqlite3.Row:
-    return row_or_404(
-        db,
-        "SELECT r.*, e.set_id FROM recordings r JOIN expressions e ON e.id = r.expression_id WHERE r.id = ?",
-        recording_id,
-        "recording",
+    return found(recordings.get(db, recording_id), "recording", recording_id)
+
+
+def _expression_public(r: sqlite3.Row) -> ExpressionPublic:
+    return ExpressionPublic(
+        id=r["id"],
+        set_id=r["set_id"],
+        name=r["name"],
+        is_neutral=bool(r["is_neutral"]),
+        recording_count=r["recording_count"],
+        frame_count=r["frame_count"],
+        created_at=r["created_at"],
     )
-
-
-def set_blocks(row: sqlite3.Row) -> list[str]:
-    """The set's feature block names, in schema order."""
-    return json.loads(row["feature_blocks"])
-
-
-def current_training_inputs(db: sqlite3.Connection, set_id: int) -> list[sqlite3.Row]:
-    """Every recording of the set with its expression's name (label), in a stable order."""
-    return db.execute(
-        "SELECT r.id, r.file, r.sha256, r.frame_count, e.name AS label FROM recordings r"
-        " JOIN expressions e ON e.id = r.expression_id WHERE e.set_id = ? ORDER BY e.id, r.id",
-        (set_id,),
-    ).fetchall()
-
-
-def set_training_hash(db: sqlite3.Connection, row: sqlite3.Row) -> str:
-    """The training-data hash a model trained on the set now would carry."""
-    pairs = [(r["label"], r["sha256"]) for r in current_training_inputs(db, row["id"])]
-    return training_data_hash(row["feature_schema_version"], set_blocks(row), pairs)
-
-
-def _expressions(db: sqlite3.Connection, where: str, params: tuple) -> list[ExpressionPublic]:
-    rows = db.execute(
-        "SELECT e.*, count(r.id) AS recording_count, coalesce(sum(r.frame_count), 0) AS frame_count"
-        f" FROM expressions e LEFT JOIN recordings r ON r.expression_id = e.id WHERE {where}"
-        " GROUP BY e.id ORDER BY e.is_neutral DESC, e.id",
-        params,
-    ).fetchall()
-    return [
-        ExpressionPublic(
-            id=r["id"],
-            set_id=r["set_id"],
-            name=r["name"],
-            is_neutral=bool(r["is_neutral"]),
-            recording_count=r["recording_count"],
-            frame_count=r["frame_count"],
-            created_at=r["created_at"],
-        )
-        for r in rows
-    ]
 
 
 def _summary(row: sqlite3.Row) -> dict[str, Any]:
     return {
         "id": row["id"],
         "name": row["name"],
-        "feature_blocks": set_blocks(row),
+        "feature_blocks": sets.blocks(row),
         "feature_schema_version": row["feature_schema_version"],
         "current_model_id": row["current_model_id"],
         "created_at": row["created_at"],
@@ -160,16 +101,16 @@ def _summary(row: sqlite3.Row) -> dict[str, Any]:
 
 
 def _set_public(db: sqlite3.Connection, set_id: int) -> ExpressionSetPublic:
-    row = get_set_row(db, set_id)
+    row = set_or_404(db, set_id)
     digest = set_training_hash(db, row)
     up_to_date = None
     if row["current_model_id"] is not None:
-        model = db.execute("SELECT training_data_hash FROM models WHERE id = ?", (row["current_model_id"],)).fetchone()
+        model = models.get(db, row["current_model_id"])
         up_to_date = model is not None and model["training_data_hash"] == digest
     return ExpressionSetPublic(
         **_summary(row),
-        feature_count=sum(block_size(b) for b in set_blocks(row)),
-        expressions=_expressions(db, "e.set_id = ?", (set_id,)),
+        feature_count=sum(block_size(b) for b in sets.blocks(row)),
+        expressions=[_expression_public(r) for r in expressions.counted_of_set(db, set_id)],
         training_data_hash=digest,
         model_up_to_date=up_to_date,
     )
@@ -206,8 +147,7 @@ def _check_not_neutral_name(name: str) -> None:
 @router.get("/sets", response_model=list[ExpressionSetSummary])
 def list_expression_sets(db: Db) -> list[ExpressionSetSummary]:
     """All expression sets, oldest first."""
-    rows = db.execute("SELECT * FROM expression_sets ORDER BY id").fetchall()
-    return [ExpressionSetSummary(**_summary(r)) for r in rows]
+    return [ExpressionSetSummary(**_summary(r)) for r in sets.all_sets(db)]
 
 
 @router.post("/sets", response_model=ExpressionSetPublic, status_code=201)
@@ -220,14 +160,8 @@ def create_expression_set(body: ExpressionSetCreate, db: Db) -> ExpressionSetPub
     blocks = [b for b in BLOCK_NAMES if b in chosen]  # schema order, so vectors concatenate the same way everywhere
     now = now_iso()
     with dbm.transaction(db):
-        set_id = db.execute(
-            "INSERT INTO expression_sets (name, feature_blocks, feature_schema_version, created_at, updated_at)"
-            " VALUES (?, ?, ?, ?, ?)",
-            (body.name, json.dumps(blocks), FEATURE_SCHEMA_VERSION, now, now),
-        ).lastrowid
-        db.execute(
-            "INSERT INTO expressions (set_id, name, is_neutral, created_at) VALUES (?, ?, 1, ?)", (set_id, NEUTRAL, now)
-        )
+        set_id = sets.insert(db, body.name, blocks, FEATURE_SCHEMA_VERSION, now)
+        expressions.insert(db, set_id, NEUTRAL, now, is_neutral=True)
     return _set_public(db, set_id)
 
 
@@ -241,8 +175,8 @@ def get_expression_set(set_id: SetId, db: Db) -> ExpressionSetPublic:
 def update_expression_set(set_id: SetId, body: ExpressionSetUpdate, db: Db) -> ExpressionSetPublic:
     """Rename a set."""
     with dbm.transaction(db):
-        get_set_row(db, set_id)
-        db.execute("UPDATE expression_sets SET name = ?, updated_at = ? WHERE id = ?", (body.name, now_iso(), set_id))
+        set_or_404(db, set_id)
+        sets.rename(db, set_id, body.name)
     return _set_public(db, set_id)
 
 
@@ -250,12 +184,12 @@ def update_expression_set(set_id: SetId, body: ExpressionSetUpdate, db: Db) -> E
 def delete_expression_set(set_id: SetId, db: Db, settings: AppSettings, jobs: Jobs) -> Response:
     """Delete a set with its expressions, recordings, models and jobs; stops its running training."""
     with dbm.transaction(db):
-        get_set_row(db, set_id)
-        files = [r["file"] for r in current_training_inputs(db, set_id)]
-        for m in db.execute("SELECT file, meta_file FROM models WHERE set_id = ?", (set_id,)):
+        set_or_404(db, set_id)
+        files = [r["file"] for r in recordings.training_inputs(db, set_id)]
+        for m in models.of_set(db, set_id):
             files += [m["file"], m["meta_file"]]
-        job_ids = [r["id"] for r in db.execute("SELECT id FROM training_jobs WHERE set_id = ?", (set_id,))]
-        db.execute("DELETE FROM expression_sets WHERE id = ?", (set_id,))
+        job_ids = job_rows.ids_of_set(db, set_id)
+        sets.delete(db, set_id)
     jobs.stop_jobs(job_ids)
     remove_quietly(settings.data_dir, *files)
     return Response(status_code=204)
@@ -267,8 +201,8 @@ def delete_expression_set(set_id: SetId, db: Db, settings: AppSettings, jobs: Jo
 @router.get("/sets/{setId}/expressions", response_model=list[ExpressionPublic])
 def list_expressions(set_id: SetId, db: Db) -> list[ExpressionPublic]:
     """The set's expressions, neutral first, then in the order they were added."""
-    get_set_row(db, set_id)
-    return _expressions(db, "e.set_id = ?", (set_id,))
+    set_or_404(db, set_id)
+    return [_expression_public(r) for r in expressions.counted_of_set(db, set_id)]
 
 
 @router.post("/sets/{setId}/expressions", response_model=ExpressionPublic, status_code=201, responses=_CONFLICT)
@@ -277,21 +211,18 @@ def create_expression(set_id: SetId, body: ExpressionCreate, db: Db) -> Expressi
     _check_not_neutral_name(body.name)
     try:
         with dbm.transaction(db):
-            get_set_row(db, set_id)
-            expression_id = db.execute(
-                "INSERT INTO expressions (set_id, name, created_at) VALUES (?, ?, ?)", (set_id, body.name, now_iso())
-            ).lastrowid
-            db.execute("UPDATE expression_sets SET updated_at = ? WHERE id = ?", (now_iso(), set_id))
+            set_or_404(db, set_id)
+            expression_id = expressions.insert(db, set_id, body.name, now_iso())
+            sets.touch(db, set_id)
     except sqlite3.IntegrityError:
         raise _duplicate_name(set_id, body.name) from None
-    return _expressions(db, "e.id = ?", (expression_id,))[0]
+    return _expression_public(expressions.counted(db, expression_id))
 
 
 @router.get("/expressions/{expressionId}", response_model=ExpressionPublic)
 def get_expression(expression_id: ExpressionId, db: Db) -> ExpressionPublic:
     """One expression with its recording and frame counts."""
-    _expression_row(db, expression_id)
-    return _expressions(db, "e.id = ?", (expression_id,))[0]
+    return _expression_public(found(expressions.counted(db, expression_id), "expression", expression_id))
 
 
 @router.patch("/expressions/{expressionId}", response_model=ExpressionPublic, responses=_CONFLICT)
@@ -303,11 +234,11 @@ def update_expression(expression_id: ExpressionId, body: ExpressionUpdate, db: D
             if row["is_neutral"]:
                 raise HTTPException(409, "the neutral expression cannot be renamed; the recogniser relies on it")
             _check_not_neutral_name(body.name)
-            db.execute("UPDATE expressions SET name = ? WHERE id = ?", (body.name, expression_id))
-            db.execute("UPDATE expression_sets SET updated_at = ? WHERE id = ?", (now_iso(), row["set_id"]))
+            expressions.rename(db, expression_id, body.name)
+            sets.touch(db, row["set_id"])
     except sqlite3.IntegrityError:
         raise _duplicate_name(row["set_id"], body.name) from None
-    return _expressions(db, "e.id = ?", (expression_id,))[0]
+    return _expression_public(expressions.counted(db, expression_id))
 
 
 @router.delete(
@@ -319,9 +250,9 @@ def delete_expression(expression_id: ExpressionId, db: Db, settings: AppSettings
         row = _expression_row(db, expression_id)
         if row["is_neutral"]:
             raise HTTPException(409, "the neutral expression cannot be deleted; every set has one")
-        files = [r["file"] for r in db.execute("SELECT file FROM recordings WHERE expression_id = ?", (expression_id,))]
-        db.execute("DELETE FROM expressions WHERE id = ?", (expression_id,))
-        db.execute("UPDATE expression_sets SET updated_at = ? WHERE id = ?", (now_iso(), row["set_id"]))
+        files = [r["file"] for r in recordings.of_expression(db, expression_id)]
+        expressions.delete(db, expression_id)
+        sets.touch(db, row["set_id"])
     remove_quietly(settings.data_dir, *files)
     return Response(status_code=204)
 
@@ -336,46 +267,38 @@ def _parse_or_422(data: RecordingData, blocks: list[str], where: str = "recordin
         raise HTTPException(422, str(exc)) from None
 
 
-def _write_recording(data_dir: FsPath, rec: RecordingArrays) -> tuple[str, int, str]:
+def _write_recording(data_dir: FsPath, rec: RecordingArrays) -> StoredFile:
     raw = encode_recording(rec)
     rel = new_file_name(RECORDINGS_DIR, ".npz")
     atomic_write(data_dir / rel, raw)
-    return rel, len(raw), rec.sha256()
-
-
-def _recording_columns(rec: RecordingArrays) -> tuple:
     duration = float(rec.timestamps_ms[-1] - rec.timestamps_ms[0])
-    return rec.frame_count, int(rec.landmarks is not None), int(rec.crops is not None), duration
+    return StoredFile(rel, rec.frame_count, rec.landmarks is not None, rec.crops is not None, duration, rec.sha256(), len(raw))
 
 
 @router.get("/expressions/{expressionId}/recordings", response_model=list[RecordingPublic])
 def list_recordings(expression_id: ExpressionId, db: Db) -> list[RecordingPublic]:
     """The expression's recordings, oldest first."""
     row = _expression_row(db, expression_id)
-    rows = db.execute("SELECT * FROM recordings WHERE expression_id = ? ORDER BY id", (expression_id,)).fetchall()
+    rows = recordings.of_expression(db, expression_id)
     return [_recording_public({**dict(r), "set_id": row["set_id"]}) for r in rows]  # type: ignore[arg-type]
 
 
 @router.post(
-    "/expressions/{expressionId}/recordings", response_model=RecordingPublic, status_code=201, responses=_TOO_LARGE
+    "/expressions/{expressionId}/recordings", response_model=RecordingPublic, status_code=201, responses=TOO_LARGE
 )
 def create_recording(expression_id: ExpressionId, body: RecordingData, db: Db, settings: AppSettings) -> RecordingPublic:
     """Upload a recording of an expression: per-frame features (the set's blocks), optional landmarks and crops."""
     expression = _expression_row(db, expression_id)
-    rec = _parse_or_422(body, set_blocks(get_set_row(db, expression["set_id"])))
-    rel, size, digest = _write_recording(settings.data_dir, rec)
+    rec = _parse_or_422(body, sets.blocks(set_or_404(db, expression["set_id"])))
+    stored = _write_recording(settings.data_dir, rec)
     now = now_iso()
     try:
         with dbm.transaction(db):
             _expression_row(db, expression_id)  # may have been deleted while the file was written
-            recording_id = db.execute(
-                "INSERT INTO recordings (expression_id, file, frame_count, has_landmarks, has_crops, duration_ms,"
-                " sha256, size_bytes, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                (expression_id, rel, *_recording_columns(rec), digest, size, now, now),
-            ).lastrowid
-            db.execute("UPDATE expression_sets SET updated_at = ? WHERE id = ?", (now, expression["set_id"]))
+            recording_id = recordings.insert(db, expression_id, stored, now)
+            sets.touch(db, expression["set_id"], now)
     except BaseException:
-        remove_quietly(settings.data_dir, rel)
+        remove_quietly(settings.data_dir, stored.file)
         raise
     return _recording_public(_recording_row(db, recording_id))
 
@@ -395,23 +318,19 @@ def get_recording_frames(recording_id: RecordingId, db: Db, settings: AppSetting
     return Response(dumps(recording_to_wire(rec)), media_type="application/json")
 
 
-@router.put("/recordings/{recordingId}", response_model=RecordingPublic, responses=_TOO_LARGE)
+@router.put("/recordings/{recordingId}", response_model=RecordingPublic, responses=TOO_LARGE)
 def replace_recording(recording_id: RecordingId, body: RecordingData, db: Db, settings: AppSettings) -> RecordingPublic:
     """Retake: replace a recording's frames, keeping its id; the old frames stay until the new ones are stored."""
     row = _recording_row(db, recording_id)
-    rec = _parse_or_422(body, set_blocks(get_set_row(db, row["set_id"])))
-    rel, size, digest = _write_recording(settings.data_dir, rec)
+    rec = _parse_or_422(body, sets.blocks(set_or_404(db, row["set_id"])))
+    stored = _write_recording(settings.data_dir, rec)
     try:
         with dbm.transaction(db):
             old = _recording_row(db, recording_id)
-            db.execute(
-                "UPDATE recordings SET file = ?, frame_count = ?, has_landmarks = ?, has_crops = ?, duration_ms = ?,"
-                " sha256 = ?, size_bytes = ?, updated_at = ? WHERE id = ?",
-                (rel, *_recording_columns(rec), digest, size, now_iso(), recording_id),
-            )
-            db.execute("UPDATE expression_sets SET updated_at = ? WHERE id = ?", (now_iso(), old["set_id"]))
+            recordings.replace(db, recording_id, stored, now_iso())
+            sets.touch(db, old["set_id"])
     except BaseException:
-        remove_quietly(settings.data_dir, rel)
+        remove_quietly(settings.data_dir, stored.file)
         raise
     remove_quietly(settings.data_dir, old["file"])
     return _recording_public(_recording_row(db, recording_id))
@@ -422,8 +341,8 @@ def delete_recording(recording_id: RecordingId, db: Db, settings: AppSettings) -
     """Delete a recording."""
     with dbm.transaction(db):
         row = _recording_row(db, recording_id)
-        db.execute("DELETE FROM recordings WHERE id = ?", (recording_id,))
-        db.execute("UPDATE expression_sets SET updated_at = ? WHERE id = ?", (now_iso(), row["set_id"]))
+        recordings.delete(db, recording_id)
+        sets.touch(db, row["set_id"])
     remove_quietly(settings.data_dir, row["file"])
     return Response(status_code=204)
 
@@ -431,24 +350,19 @@ def delete_recording(recording_id: RecordingId, db: Db, settings: AppSettings) -
 # --- export / import ------------------------------------------------------------------------------
 
 
-def _download_name(name: str) -> str:
-    stem = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-.") or "expression-set"
-    return f"{stem}.mimic-set.json"
-
-
 @router.get("/sets/{setId}/export", response_model=ExpressionSetExport)
 def export_expression_set(set_id: SetId, db: Db, settings: AppSettings) -> Response:
     """The whole set as one JSON file: expressions, every recording's frames, and the current model."""
-    row = get_set_row(db, set_id)
-    blocks = set_blocks(row)
-    expressions = []
-    for e in db.execute("SELECT * FROM expressions WHERE set_id = ? ORDER BY is_neutral DESC, id", (set_id,)).fetchall():
-        files = [r["file"] for r in db.execute("SELECT file FROM recordings WHERE expression_id = ? ORDER BY id", (e["id"],))]
-        recordings = [recording_to_wire(load_recording(settings.data_dir / f)) for f in files]
-        expressions.append({"name": e["name"], "isNeutral": bool(e["is_neutral"]), "recordings": recordings})
+    row = set_or_404(db, set_id)
+    blocks = sets.blocks(row)
+    exported = []
+    for e in expressions.of_set(db, set_id):
+        files = [r["file"] for r in recordings.of_expression(db, e["id"])]
+        wire = [recording_to_wire(load_recording(settings.data_dir / f)) for f in files]
+        exported.append({"name": e["name"], "isNeutral": bool(e["is_neutral"]), "recordings": wire})
     model = None
     if row["current_model_id"] is not None:
-        m = db.execute("SELECT file, meta_file FROM models WHERE id = ?", (row["current_model_id"],)).fetchone()
+        m = models.get(db, row["current_model_id"])
         model = {
             "document": json.loads((settings.data_dir / m["file"]).read_bytes()),
             "metadata": json.loads((settings.data_dir / m["meta_file"]).read_bytes()),
@@ -459,13 +373,14 @@ def export_expression_set(set_id: SetId, db: Db, settings: AppSettings) -> Respo
         "exportedAt": now_iso(),
         "codeVersion": code_version(),
         "set": {"name": row["name"], "featureBlocks": blocks, "featureSchemaVersion": row["feature_schema_version"]},
-        "expressions": expressions,
+        "expressions": exported,
         "model": model,
     }
+    filename = download_name(row["name"], "expression-set", ".mimic-set.json")
     return Response(
         dumps(document),
         media_type="application/json",
-        headers={"Content-Disposition": f'attachment; filename="{_download_name(row["name"])}"'},
+        headers={"Content-Disposition": f'attachment; filename="{filename}"'},
     )
 
 
@@ -473,7 +388,7 @@ def _corrupt(message: str) -> HTTPException:
     return HTTPException(422, f"import file is not a valid Mimic expression-set export: {message}")
 
 
-@router.post("/sets/import", response_model=ExpressionSetPublic, status_code=201, responses=_TOO_LARGE)
+@router.post("/sets/import", response_model=ExpressionSetPublic, status_code=201, responses=TOO_LARGE)
 def import_expression_set(
     body: ExpressionSetExport,
     db: Db,
@@ -525,9 +440,8 @@ def import_expression_set(
         for e, recs in parsed:
             items = []
             for r in recs:
-                rel, size, sha = _write_recording(settings.data_dir, r)
-                written.append(rel)
-                items.append((r, rel, size, sha))
+                items.append(_write_recording(settings.data_dir, r))
+                written.append(items[-1].file)
             stored.append((e, items))
         model_files = None
         if model_bytes is not None:
@@ -535,28 +449,17 @@ def import_expression_set(
             written += list(model_files)
         now = now_iso()
         with dbm.transaction(db):
-            set_id = db.execute(
-                "INSERT INTO expression_sets (name, feature_blocks, feature_schema_version, created_at, updated_at)"
-                " VALUES (?, ?, ?, ?, ?)",
-                (name or body.set.name, json.dumps(blocks), FEATURE_SCHEMA_VERSION, now, now),
-            ).lastrowid
+            set_id = sets.insert(db, name or body.set.name, blocks, FEATURE_SCHEMA_VERSION, now)
             for e, items in stored:
-                expression_id = db.execute(
-                    "INSERT INTO expressions (set_id, name, is_neutral, created_at) VALUES (?, ?, ?, ?)",
-                    (set_id, e.name, int(e.is_neutral), now),
-                ).lastrowid
-                for r, rel, size, sha in items:
-                    db.execute(
-                        "INSERT INTO recordings (expression_id, file, frame_count, has_landmarks, has_crops, duration_ms,"
-                        " sha256, size_bytes, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                        (expression_id, rel, *_recording_columns(r), sha, size, now, now),
-                    )
+                expression_id = expressions.insert(db, set_id, e.name, now, is_neutral=e.is_neutral)
+                for item in items:
+                    recordings.insert(db, expression_id, item, now)
             if model_files is not None:
-                insert_model(db, set_id, model_files, len(model_bytes), metadata, None)
+                models.insert(db, set_id, model_files, len(model_bytes), metadata, None)
     except BaseException:
         remove_quietly(settings.data_dir, *written)
         raise
     return _set_public(db, set_id)
 
 
-__all__ = ["router", "get_set_row", "set_blocks", "current_training_inputs", "set_training_hash", "operation_id"]
+__all__ = ["router"]

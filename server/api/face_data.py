@@ -1,9 +1,10 @@
 """Recorded face data for the semantic face model: consenting performers, capture sessions, frames.
 
 Nothing is stored for a performer who has not agreed to the consent text (``consent: true``);
-``DELETE /face-data/performers/{performerId}`` removes everything of theirs, rows and files.
-Storage, limits and the file layout are in :mod:`server.face_data`; the training dataset is made
-from it by ``python -m training.vae.dataset from-server``.
+deleting a performer (``/face-data/performers/{performerId}``) removes everything of theirs, rows and files.
+The format and its checks are in :mod:`common.face_data`, the files in :mod:`server.face_data`, the
+rows in :mod:`server.queries.face_data`; the training dataset is made from them by
+``python -m training.vae.dataset from-server``.
 
 Writes follow the expressions API's order: the chunk file is written (atomically) first, the row
 that names it commits next, and files no longer referenced are deleted after the commit.
@@ -16,54 +17,25 @@ from typing import Annotated
 
 import numpy as np
 from fastapi import APIRouter, HTTPException, Path, Response
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, StringConstraints
-from pydantic.alias_generators import to_camel
+from pydantic import Field, StrictBool, StringConstraints
 
+from common.face_data import NEUTRAL, VERTEX_VALUES, FaceDataError, normalise_expression, parse_frames, session_frames
 from server import db as dbm
+from server.api.common import ERRORS, ErrorResponse, Input, Name, Wire, found, operation_id
 from server.api.deps import AppSettings, Db
-from server.api.schemas import ErrorResponse
-from server.face_data import (
-    MAX_FRAMES_PER_UPLOAD,
-    NEUTRAL,
-    VERTEX_VALUES,
-    FaceDataError,
-    normalise_expression,
-    parse_frames,
-    remove_sessions,
-    session_frames,
-    write_chunk,
-)
-from server.storage import now_iso, remove_quietly
+from server.queries import face_data as rows
+from server.face_data import MAX_FRAMES_PER_UPLOAD, remove_sessions, write_chunk
+from server.storage import remove_quietly
 
-
-def operation_id(route) -> str:
-    """``create_face_performer`` -> ``createFacePerformer``: the names a generated client exposes."""
-    return to_camel(route.name)
-
-
-_ERRORS = {
-    404: {"model": ErrorResponse, "description": "An id in the path does not exist."},
-    422: {"model": ErrorResponse, "description": "The request is invalid; detail names the problem."},
-}
 _CONSENT = {400: {"model": ErrorResponse, "description": "Consent was not given."}}
 _TOO_LARGE = {413: {"model": ErrorResponse, "description": "Too many frames, or a body over the server's size limit."}}
 
-router = APIRouter(prefix="/face-data", tags=["face data"], responses=_ERRORS, generate_unique_id_function=operation_id)
+router = APIRouter(prefix="/face-data", tags=["face data"], responses=ERRORS, generate_unique_id_function=operation_id)
 
 PerformerId = Annotated[int, Path(alias="performerId", description="Performer id.")]
 SessionId = Annotated[int, Path(alias="sessionId", description="Capture session id.")]
-Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=64)]
 
-
-class _Wire(BaseModel):
-    model_config = ConfigDict(alias_generator=to_camel, populate_by_name=True, serialize_by_alias=True)
-
-
-class _Input(_Wire):
-    model_config = ConfigDict(extra="forbid")
-
-
-class FacePerformerCreate(_Input):
+class FacePerformerCreate(Input):
     """A performer who agrees to have their face data stored."""
 
     name: Name = Field(description="How the performer is listed (any name they choose).")
@@ -74,7 +46,7 @@ class FacePerformerCreate(_Input):
     )
 
 
-class FaceSessionPublic(_Wire):
+class FaceSessionPublic(Wire):
     """A capture session (one identity of the dataset) and what it holds."""
 
     id: int
@@ -83,7 +55,7 @@ class FaceSessionPublic(_Wire):
     expressions: dict[str, int] = Field(description="Frames per expression name.")
 
 
-class FacePerformerPublic(_Wire):
+class FacePerformerPublic(Wire):
     """A performer and their sessions."""
 
     id: int
@@ -92,7 +64,7 @@ class FacePerformerPublic(_Wire):
     sessions: list[FaceSessionPublic] = Field(default_factory=list)
 
 
-class FaceFrame(_Input):
+class FaceFrame(Input):
     """One captured frame."""
 
     vertices: list[float] = Field(
@@ -102,14 +74,14 @@ class FaceFrame(_Input):
     blendshapes: list[float] = Field(description="MediaPipe's 52 blendshape scores (0..1) in its output order.")
 
 
-class FaceFramesUpload(_Input):
+class FaceFramesUpload(Input):
     """Frames of one expression for a session; 'neutral' frames are the session's identity."""
 
     expression: str = Field(description="Expression name: 1-64 letters, digits, spaces, '_', '-', '.'.")
     frames: list[FaceFrame] = Field(description=f"At most {MAX_FRAMES_PER_UPLOAD} frames per request.")
 
 
-class FaceFramesResult(_Wire):
+class FaceFramesResult(Wire):
     """The session after an upload."""
 
     frame_count: int = Field(description="Frames the session now holds, all expressions.")
@@ -117,7 +89,7 @@ class FaceFramesResult(_Wire):
     expressions: dict[str, int]
 
 
-class FaceNeutral(_Wire):
+class FaceNeutral(Wire):
     """The mean of a session's neutral frames: the performer's face for the identity encoder."""
 
     vertices: list[float] = Field(description=f"{VERTEX_VALUES} numbers, canonical space, cm.")
@@ -128,38 +100,22 @@ class FaceNeutral(_Wire):
 
 
 def _performer_row(db: sqlite3.Connection, performer_id: int) -> sqlite3.Row:
-    row = db.execute("SELECT * FROM face_performers WHERE id = ?", (performer_id,)).fetchone()
-    if row is None:
-        raise HTTPException(404, f"performer {performer_id} does not exist")
-    return row
+    return found(rows.performer(db, performer_id), "performer", performer_id)
 
 
 def _session_row(db: sqlite3.Connection, session_id: int) -> sqlite3.Row:
-    row = db.execute("SELECT * FROM face_sessions WHERE id = ?", (session_id,)).fetchone()
-    if row is None:
-        raise HTTPException(404, f"capture session {session_id} does not exist")
-    return row
-
-
-def _expression_counts(db: sqlite3.Connection, session_id: int) -> dict[str, int]:
-    rows = db.execute(
-        "SELECT expression, sum(frame_count) AS n FROM face_chunks WHERE session_id = ?"
-        " GROUP BY expression ORDER BY min(id)",
-        (session_id,),
-    )
-    return {r["expression"]: r["n"] for r in rows}
+    return found(rows.session(db, session_id), "capture session", session_id)
 
 
 def _session_public(db: sqlite3.Connection, row: sqlite3.Row) -> FaceSessionPublic:
-    counts = _expression_counts(db, row["id"])
+    counts = rows.expression_counts(db, row["id"])
     return FaceSessionPublic(id=row["id"], created_at=row["created_at"], frame_count=sum(counts.values()),
                              expressions=counts)
 
 
 def _performer_public(db: sqlite3.Connection, row: sqlite3.Row) -> FacePerformerPublic:
-    sessions = db.execute("SELECT * FROM face_sessions WHERE performer_id = ? ORDER BY id", (row["id"],)).fetchall()
     return FacePerformerPublic(id=row["id"], name=row["name"], consent_at=row["consent_at"],
-                               sessions=[_session_public(db, s) for s in sessions])
+                               sessions=[_session_public(db, s) for s in rows.sessions_of(db, row["id"])])
 
 
 # --- performers -----------------------------------------------------------------------------------
@@ -174,20 +130,15 @@ def create_face_performer(body: FacePerformerCreate, db: Db) -> FacePerformerPub
             "consent is required: the performer must agree to the consent text (send consent: true) "
             "before any face data is stored",
         )
-    now = now_iso()
     with dbm.transaction(db):
-        performer_id = db.execute(
-            "INSERT INTO face_performers (name, consent_text, consent_at) VALUES (?, ?, ?)",
-            (body.name, body.consent_text, now),
-        ).lastrowid
+        performer_id = rows.insert_performer(db, body.name, body.consent_text)
     return _performer_public(db, _performer_row(db, performer_id))
 
 
 @router.get("/performers", response_model=list[FacePerformerPublic])
 def list_face_performers(db: Db) -> list[FacePerformerPublic]:
     """Every performer with their sessions and frame counts, oldest first."""
-    rows = db.execute("SELECT * FROM face_performers ORDER BY id").fetchall()
-    return [_performer_public(db, r) for r in rows]
+    return [_performer_public(db, r) for r in rows.performers(db)]
 
 
 @router.delete("/performers/{performerId}", status_code=204, response_class=Response, response_model=None)
@@ -195,8 +146,8 @@ def delete_face_performer(performer_id: PerformerId, db: Db, settings: AppSettin
     """Delete the performer and all their data: sessions, frames, files, and the consent record."""
     with dbm.transaction(db):
         _performer_row(db, performer_id)
-        sessions = [r["id"] for r in db.execute("SELECT id FROM face_sessions WHERE performer_id = ?", (performer_id,))]
-        db.execute("DELETE FROM face_performers WHERE id = ?", (performer_id,))  # cascades to sessions, chunks
+        sessions = [r["id"] for r in rows.sessions_of(db, performer_id)]
+        rows.delete_performer(db, performer_id)
     remove_sessions(settings.data_dir, sessions)
     return Response(status_code=204)
 
@@ -209,9 +160,7 @@ def create_face_session(performer_id: PerformerId, db: Db) -> FaceSessionPublic:
     """Start a capture session (one identity): record neutral first, then the guided expressions."""
     with dbm.transaction(db):
         _performer_row(db, performer_id)
-        session_id = db.execute(
-            "INSERT INTO face_sessions (performer_id, created_at) VALUES (?, ?)", (performer_id, now_iso())
-        ).lastrowid
+        session_id = rows.insert_session(db, performer_id)
     return _session_public(db, _session_row(db, session_id))
 
 
@@ -220,7 +169,7 @@ def delete_face_session(session_id: SessionId, db: Db, settings: AppSettings) ->
     """Delete a session with its frames and files."""
     with dbm.transaction(db):
         _session_row(db, session_id)
-        db.execute("DELETE FROM face_sessions WHERE id = ?", (session_id,))
+        rows.delete_session(db, session_id)
     remove_sessions(settings.data_dir, [session_id])
     return Response(status_code=204)
 
@@ -242,15 +191,11 @@ def upload_face_frames(session_id: SessionId, body: FaceFramesUpload, db: Db, se
     try:
         with dbm.transaction(db):
             _session_row(db, session_id)  # may have been deleted while the file was written
-            db.execute(
-                "INSERT INTO face_chunks (session_id, expression, file, frame_count, sha256, created_at)"
-                " VALUES (?, ?, ?, ?, ?, ?)",
-                (session_id, expression, rel, frames.frame_count, frames.sha256(), now_iso()),
-            )
+            rows.insert_chunk(db, session_id, expression, rel, frames.frame_count, frames.sha256())
     except BaseException:
         remove_quietly(settings.data_dir, rel)
         raise
-    counts = _expression_counts(db, session_id)
+    counts = rows.expression_counts(db, session_id)
     return FaceFramesResult(frame_count=sum(counts.values()), added=frames.frame_count, expressions=counts)
 
 

@@ -7,20 +7,16 @@ from pathlib import Path
 from typing import Literal
 
 from fastapi import APIRouter, Response
-from pydantic import BaseModel, ConfigDict
-from pydantic.alias_generators import to_camel
-
 from server import __version__
+from server.api.common import Wire
 from server.api.deps import AppSettings, Db
 from server.db import schema_version
 
 router = APIRouter(tags=["health"])
 
 
-class Health(BaseModel):
+class Health(Wire):
     """Health report; field names are camelCase on the wire."""
-
-    model_config = ConfigDict(alias_generator=to_camel, populate_by_name=True)
 
     status: Literal["ok", "degraded"]
     version: str

@@ -1,19 +1,19 @@
 """Wire schemas of the expressions API: one class per role (Create / Update / Public / document).
 
-Field names are camelCase on the wire (snake_case in Python, accepted in bodies too). These classes
-are the contract the TypeScript client types are generated from (``/api/openapi.json``), so every
-route names its ``response_model`` and input classes forbid unknown fields.
+Field names are camelCase on the wire (``server.api.common.Wire``). These classes are the contract
+the TypeScript client types are generated from (``/api/openapi.json``), so every route names its
+``response_model`` and input classes forbid unknown fields.
 """
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints
-from pydantic.alias_generators import to_camel
+from pydantic import BaseModel, ConfigDict, Field
 
 from recognition.classify.model import MODEL_FORMAT, MODEL_VERSION
 from recognition.features.schema import BLOCK_NAMES
+from server.api.common import Input, Name, Wire
 
 EXPORT_FORMAT = "mimic.expression-set"
 EXPORT_VERSION = 1
@@ -21,29 +21,13 @@ METADATA_FORMAT = "mimic.expression-model-metadata"
 METADATA_VERSION = 1
 NEUTRAL = "neutral"
 
-Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=64)]
 BlockName = Literal[BLOCK_NAMES]  # type: ignore[valid-type]  # the schema's block names, as an enum
-
-
-class _Wire(BaseModel):
-    model_config = ConfigDict(alias_generator=to_camel, populate_by_name=True, serialize_by_alias=True)
-
-
-class _Input(_Wire):
-    model_config = ConfigDict(extra="forbid")
-
-
-class ErrorResponse(_Wire):
-    """Every 4xx/5xx body: ``detail`` says what is wrong in words; ``errors`` lists each field problem."""
-
-    detail: str
-    errors: list[dict[str, Any]] | None = None
 
 
 # --- sets and expressions -------------------------------------------------------------------------
 
 
-class ExpressionSetCreate(_Input):
+class ExpressionSetCreate(Input):
     """A new set; it starts with the neutral expression."""
 
     name: Name
@@ -55,25 +39,25 @@ class ExpressionSetCreate(_Input):
     )
 
 
-class ExpressionSetUpdate(_Input):
+class ExpressionSetUpdate(Input):
     """Rename a set."""
 
     name: Name
 
 
-class ExpressionCreate(_Input):
+class ExpressionCreate(Input):
     """Add an expression to a set by name ('neutral' exists already)."""
 
     name: Name
 
 
-class ExpressionUpdate(_Input):
+class ExpressionUpdate(Input):
     """Rename an expression (the neutral one keeps its name)."""
 
     name: Name
 
 
-class ExpressionPublic(_Wire):
+class ExpressionPublic(Wire):
     """An expression of a set, with how much recorded material it has."""
 
     id: int
@@ -85,7 +69,7 @@ class ExpressionPublic(_Wire):
     created_at: str
 
 
-class ExpressionSetSummary(_Wire):
+class ExpressionSetSummary(Wire):
     """A set as listed."""
 
     id: int
@@ -109,7 +93,7 @@ class ExpressionSetPublic(ExpressionSetSummary):
 # --- recordings -----------------------------------------------------------------------------------
 
 
-class Frame(_Wire):
+class Frame(Wire):
     """One captured frame."""
 
     timestamp_ms: float = Field(description="Capture time in milliseconds; non-decreasing within a recording.")
@@ -123,7 +107,7 @@ class Frame(_Wire):
     )
 
 
-class RecordingData(_Wire):
+class RecordingData(Wire):
     """A recording's frames: the upload body, the download, and the form used inside export files."""
 
     model_config = ConfigDict(extra="forbid")
@@ -132,7 +116,7 @@ class RecordingData(_Wire):
     frames: list[Frame]
 
 
-class RecordingPublic(_Wire):
+class RecordingPublic(Wire):
     """A stored recording's metadata."""
 
     id: int
@@ -242,7 +226,7 @@ class ExpressionModelDocument(_Doc):
     )
 
 
-class ModelMetadata(_Wire):
+class ModelMetadata(Wire):
     """The sidecar written next to every model file."""
 
     format: Literal[METADATA_FORMAT] = METADATA_FORMAT  # type: ignore[valid-type]
@@ -258,7 +242,7 @@ class ModelMetadata(_Wire):
     trained_with: dict[str, Any] = Field(default_factory=dict)
 
 
-class ModelPublic(_Wire):
+class ModelPublic(Wire):
     """A trained model of a set (its JSON is at /api/models/{modelId}/document)."""
 
     id: int
@@ -275,13 +259,13 @@ class ModelPublic(_Wire):
 JobStatus = Literal["queued", "running", "succeeded", "failed"]
 
 
-class TrainingJobCreate(_Input):
+class TrainingJobCreate(Input):
     """Options of a training run."""
 
     seed: int = Field(0, ge=0, le=2**31 - 1, description="The only source of randomness; same seed, same model.")
 
 
-class TrainingJobPublic(_Wire):
+class TrainingJobPublic(Wire):
     """A training job: where it is, and the model it made."""
 
     id: int
@@ -301,7 +285,7 @@ class TrainingJobPublic(_Wire):
 # --- export / import ------------------------------------------------------------------------------
 
 
-class ExportedSet(_Wire):
+class ExportedSet(Wire):
     """A set's own fields in an export file."""
 
     model_config = ConfigDict(extra="forbid")
@@ -311,7 +295,7 @@ class ExportedSet(_Wire):
     feature_schema_version: int
 
 
-class ExportedExpression(_Wire):
+class ExportedExpression(Wire):
     """An expression and its recordings in an export file."""
 
     model_config = ConfigDict(extra="forbid")
@@ -321,7 +305,7 @@ class ExportedExpression(_Wire):
     recordings: list[RecordingData] = Field(default_factory=list)
 
 
-class ExportedModel(_Wire):
+class ExportedModel(Wire):
     """The set's current model in an export file."""
 
     model_config = ConfigDict(extra="forbid")
@@ -330,7 +314,7 @@ class ExportedModel(_Wire):
     metadata: ModelMetadata
 
 
-class ExpressionSetExport(_Wire):
+class ExpressionSetExport(Wire):
     """One file holding a whole set: written by export, read back by import (which assigns new ids)."""
 
     model_config = ConfigDict(extra="forbid")

@@ -9,7 +9,6 @@ Every refusal changes nothing that is stored.
 from __future__ import annotations
 
 import os
-import re
 import sqlite3
 import tempfile
 from typing import Annotated, Any, Literal
@@ -17,15 +16,15 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, HTTPException, Path, Request, Response
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import FileResponse
-from pydantic import BaseModel, ConfigDict, Field
-from pydantic.alias_generators import to_camel
+from pydantic import Field
 
+from common.data_folder import TMP_PREFIX, fsync_dir
 from server import db as dbm
 from server import takes as store
+from server.api.common import ERRORS, TOO_LARGE, ErrorResponse, Input, Wire, download_name, found, operation_id
 from server.api.deps import AppSettings, Db
-from server.api.expressions import _ERRORS, _TOO_LARGE, operation_id, row_or_404
-from server.api.schemas import ErrorResponse
-from server.storage import TMP_PREFIX, _fsync_dir, now_iso
+from server.queries import takes as rows
+from server.db import now_iso
 from server.take_format import (
     TakeFormatError,
     parse_take,
@@ -39,7 +38,7 @@ from server.take_format import (
     validate_track,
 )
 
-router = APIRouter(tags=["takes"], responses=_ERRORS, generate_unique_id_function=operation_id)
+router = APIRouter(tags=["takes"], responses=ERRORS, generate_unique_id_function=operation_id)
 
 TakeId = Annotated[int, Path(alias="takeId", description="Take id.")]
 _CONFLICT = {409: {"model": ErrorResponse, "description": "The take's state does not allow this (e.g. it is finished)."}}
@@ -65,22 +64,14 @@ _VIDEO_BODY = {
 }
 
 
-class _Wire(BaseModel):
-    model_config = ConfigDict(alias_generator=to_camel, populate_by_name=True, serialize_by_alias=True)
-
-
-class _Input(_Wire):
-    model_config = ConfigDict(extra="forbid")
-
-
-class TakeCharacter(_Wire):
+class TakeCharacter(Wire):
     """The character a take was recorded with."""
 
     kind: Literal["cutout", "mesh"]
     id: str
 
 
-class TakeSummary(_Wire):
+class TakeSummary(Wire):
     """A take as listed (without its frames)."""
 
     id: int
@@ -100,7 +91,7 @@ class TakeSummary(_Wire):
     track_origin: Literal["live", "edited", "redecoded"] | None
 
 
-class TakeCreate(_Input):
+class TakeCreate(Input):
     """Start a take: what it is recorded from and with (frames follow with appendTakeFrames)."""
 
     name: Any = Field(description="Shown in the list; 1-200 characters.")
@@ -110,19 +101,19 @@ class TakeCreate(_Input):
     recognizer: dict[str, Any] | None = Field(None, description="TakeRecognizerRef, or null without a custom model.")
 
 
-class TakeFramesAppend(_Input):
+class TakeFramesAppend(Input):
     """The frames recorded since the last append (about one second), in order."""
 
     frames: list[Any]
 
 
-class TakeFramesAppended(_Wire):
+class TakeFramesAppended(Wire):
     """Frames stored so far."""
 
     frame_count: int
 
 
-class TakeFinish(_Input):
+class TakeFinish(Input):
     """Close the recording: the measured fps and duration, and the live expression track."""
 
     track: dict[str, Any]
@@ -130,7 +121,7 @@ class TakeFinish(_Input):
     fps: Any
 
 
-class TakeUpdate(_Input):
+class TakeUpdate(Input):
     """Rename a take, or store an edited / accepted re-decoded track."""
 
     name: Any = None
@@ -142,7 +133,7 @@ def _unprocessable(exc: TakeFormatError, prefix: str = "") -> HTTPException:
 
 
 def _take_row(db: sqlite3.Connection, take_id: int) -> sqlite3.Row:
-    return row_or_404(db, "SELECT * FROM takes WHERE id = ?", take_id, "take")
+    return found(rows.get(db, take_id), "take", take_id)
 
 
 def _summary(row: sqlite3.Row) -> TakeSummary:
@@ -163,7 +154,6 @@ def _summary(row: sqlite3.Row) -> TakeSummary:
 
 
 def _insert(db: sqlite3.Connection, name: str, status: str, source: dict, character: dict, created_at: str, **columns: Any) -> int:
-    now = now_iso()
     cols = {
         "name": name,
         "status": status,
@@ -171,18 +161,15 @@ def _insert(db: sqlite3.Connection, name: str, status: str, source: dict, charac
         "character_kind": character["kind"],
         "character_id": character["id"],
         "created_at": created_at,
-        "updated_at": now,
         **columns,
     }
     with dbm.transaction(db):
-        return db.execute(
-            f"INSERT INTO takes ({', '.join(cols)}) VALUES ({', '.join('?' for _ in cols)})", tuple(cols.values())
-        ).lastrowid
+        return rows.insert(db, cols)
 
 
 def _drop(db: sqlite3.Connection, data_dir, take_id: int) -> None:
     with dbm.transaction(db):
-        db.execute("DELETE FROM takes WHERE id = ?", (take_id,))
+        rows.delete(db, take_id)
     store.remove_take_files(data_dir, take_id)
 
 
@@ -193,7 +180,7 @@ def _drop(db: sqlite3.Connection, data_dir, take_id: int) -> None:
 def list_takes(db: Db, settings: AppSettings) -> list[TakeSummary]:
     """Every take, newest first; interrupted recordings are closed as "recovered" first."""
     store.recover_stale(db, settings.data_dir)
-    return [_summary(r) for r in db.execute("SELECT * FROM takes ORDER BY id DESC").fetchall()]
+    return [_summary(r) for r in rows.newest_first(db)]
 
 
 @router.post("/takes", response_model=TakeSummary, status_code=201)
@@ -218,7 +205,7 @@ def create_take(body: TakeCreate, db: Db, settings: AppSettings) -> TakeSummary:
     return _summary(_take_row(db, take_id))
 
 
-@router.post("/takes/{takeId}/frames", response_model=TakeFramesAppended, responses={**_CONFLICT, **_TOO_LARGE})
+@router.post("/takes/{takeId}/frames", response_model=TakeFramesAppended, responses={**_CONFLICT, **TOO_LARGE})
 def append_take_frames(take_id: TakeId, body: TakeFramesAppend, db: Db, settings: AppSettings) -> TakeFramesAppended:
     """Append the next chunk of frames; durable when this returns (a crash loses at most the next chunk)."""
     row = _take_row(db, take_id)
@@ -242,10 +229,7 @@ def append_take_frames(take_id: TakeId, body: TakeFramesAppend, db: Db, settings
         if after is not None and not frames[0]["tMs"] > after:
             raise HTTPException(409, f"frames not added: they start at {frames[0]['tMs']} ms, not after the stored frames (up to {after} ms); was this chunk sent twice?")
         size = store.append_frame_lines(settings.data_dir, take_id, row["frames_bytes"], lines)
-        db.execute(
-            "UPDATE takes SET frame_count = ?, last_t_ms = ?, frames_bytes = ?, updated_at = ? WHERE id = ?",
-            (row["frame_count"] + len(frames), frames[-1]["tMs"], size, now_iso(), take_id),
-        )
+        rows.appended(db, take_id, row["frame_count"] + len(frames), frames[-1]["tMs"], size)
     return TakeFramesAppended(frame_count=row["frame_count"] + len(frames))
 
 
@@ -266,10 +250,7 @@ def finish_take(take_id: TakeId, body: TakeFinish, db: Db, settings: AppSettings
     header = store.read_header(settings.data_dir, take_id)
     store.write_header(settings.data_dir, take_id, {**header, "fps": fps, "durationMs": duration, "track": track})
     with dbm.transaction(db):
-        db.execute(
-            "UPDATE takes SET status = 'ready', fps = ?, duration_ms = ?, track_origin = ?, updated_at = ? WHERE id = ?",
-            (fps, duration, track["origin"], now_iso(), take_id),
-        )
+        rows.finished(db, take_id, fps, duration, track["origin"])
     return _summary(_take_row(db, take_id))
 
 
@@ -293,16 +274,12 @@ def get_take(take_id: TakeId, db: Db, settings: AppSettings) -> Response:
     return Response(text, media_type="application/json")
 
 
-def _download_name(name: str) -> str:
-    stem = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-.") or "take"
-    return f"{stem}.mimic-take.json"
-
-
 @router.get("/takes/{takeId}/export.json", responses={**_TAKE_JSON, **_CONFLICT})
 def export_take(take_id: TakeId, db: Db, settings: AppSettings) -> Response:
     """The take as a file (id left out: the file belongs to no server); imports back to the same bytes."""
     row, text = _take_text(db, settings, take_id, with_id=False)
-    return Response(text, media_type="application/json", headers={"Content-Disposition": f'attachment; filename="{_download_name(row["name"])}"'})
+    filename = download_name(row["name"], "take", ".mimic-take.json")
+    return Response(text, media_type="application/json", headers={"Content-Disposition": f'attachment; filename="{filename}"'})
 
 
 @router.patch("/takes/{takeId}", response_model=TakeSummary, responses=_CONFLICT)
@@ -322,11 +299,7 @@ def update_take(take_id: TakeId, body: TakeUpdate, db: Db, settings: AppSettings
         header = store.read_header(settings.data_dir, take_id)
         store.write_header(settings.data_dir, take_id, {**header, "track": track})
     with dbm.transaction(db):
-        if name is not None:
-            db.execute("UPDATE takes SET name = ? WHERE id = ?", (name, take_id))
-        if track is not None:
-            db.execute("UPDATE takes SET track_origin = ? WHERE id = ?", (track["origin"], take_id))
-        db.execute("UPDATE takes SET updated_at = ? WHERE id = ?", (now_iso(), take_id))
+        rows.update(db, take_id, name=name, track_origin=track["origin"] if track is not None else None)
     return _summary(_take_row(db, take_id))
 
 
@@ -358,14 +331,14 @@ def _import(db: sqlite3.Connection, settings, raw: bytes) -> TakeSummary:
         store.write_header(settings.data_dir, take_id, header)
         size = store.store_frames(settings.data_dir, take_id, frames)
         with dbm.transaction(db):
-            db.execute("UPDATE takes SET frames_bytes = ? WHERE id = ?", (size, take_id))
+            rows.set_frames_bytes(db, take_id, size)
     except BaseException:
         _drop(db, settings.data_dir, take_id)
         raise
     return _summary(_take_row(db, take_id))
 
 
-@router.post("/takes/import", response_model=TakeSummary, status_code=201, responses=_TOO_LARGE, openapi_extra=_TAKE_BODY)
+@router.post("/takes/import", response_model=TakeSummary, status_code=201, responses=TOO_LARGE, openapi_extra=_TAKE_BODY)
 async def import_take(request: Request, db: Db, settings: AppSettings) -> TakeSummary:
     """Store a take file as a new take (new id); checked first, so a bad file stores nothing. Its video is not in the file."""
     raw = await request.body()
@@ -375,13 +348,13 @@ async def import_take(request: Request, db: Db, settings: AppSettings) -> TakeSu
 def _store_video(db: sqlite3.Connection, settings, take_id: int, path: str, size: int, mime: str) -> TakeSummary:
     folder = store.take_folder(settings.data_dir, take_id)
     os.replace(path, folder / store.VIDEO_FILE)
-    _fsync_dir(folder)
+    fsync_dir(folder)
     with dbm.transaction(db):
-        db.execute("UPDATE takes SET video_mime = ?, video_bytes = ?, updated_at = ? WHERE id = ?", (mime, size, now_iso(), take_id))
+        rows.set_video(db, take_id, mime, size)
     return _summary(_take_row(db, take_id))
 
 
-@router.put("/takes/{takeId}/video", response_model=TakeSummary, responses={**_TOO_LARGE, 415: {"model": ErrorResponse, "description": "Not a video."}}, openapi_extra=_VIDEO_BODY)
+@router.put("/takes/{takeId}/video", response_model=TakeSummary, responses={**TOO_LARGE, 415: {"model": ErrorResponse, "description": "Not a video."}}, openapi_extra=_VIDEO_BODY)
 async def put_take_video(take_id: TakeId, request: Request, db: Db, settings: AppSettings) -> TakeSummary:
     """Keep the take's source video alongside it (replaces an earlier one)."""
     await run_in_threadpool(_take_row, db, take_id)

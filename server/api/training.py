@@ -19,29 +19,19 @@ from fastapi import APIRouter, Depends, HTTPException, Path, Query, Response
 from fastapi.sse import EventSourceResponse
 
 from server import db as dbm
+from server.api.common import ERRORS, ErrorResponse, SetId, found, operation_id, set_or_404, set_training_hash
 from server.api.deps import AppSettings, Db, Jobs
-from server.api.expressions import (
-    _ERRORS,
-    SetId,
-    current_training_inputs,
-    get_set_row,
-    operation_id,
-    row_or_404,
-    set_blocks,
-    set_training_hash,
-)
 from server.api.schemas import (
     NEUTRAL,
-    ErrorResponse,
     ExpressionModelDocument,
     ModelMetadata,
     ModelPublic,
     TrainingJobCreate,
     TrainingJobPublic,
 )
-from server.storage import now_iso
+from server.queries import expressions, jobs as job_rows, models, recordings, sets
 
-router = APIRouter(responses=_ERRORS, generate_unique_id_function=operation_id)
+router = APIRouter(responses=ERRORS, generate_unique_id_function=operation_id)
 
 ModelId = Annotated[int, Path(alias="modelId", description="Trained model id.")]
 JobId = Annotated[int, Path(alias="jobId", description="Training job id.")]
@@ -66,20 +56,14 @@ def _model_public(row: sqlite3.Row, current_id: int | None, data_dir) -> ModelPu
 
 
 def _model_row(db: sqlite3.Connection, model_id: int) -> sqlite3.Row:
-    return row_or_404(
-        db,
-        "SELECT m.*, s.current_model_id FROM models m JOIN expression_sets s ON s.id = m.set_id WHERE m.id = ?",
-        model_id,
-        "model",
-    )
+    return found(models.get(db, model_id), "model", model_id)
 
 
 @router.get("/sets/{setId}/models", response_model=list[ModelPublic], tags=["models"])
 def list_models(set_id: SetId, db: Db, settings: AppSettings) -> list[ModelPublic]:
     """Every model trained for the set, newest first; ``isCurrent`` marks the one in use."""
-    current = get_set_row(db, set_id)["current_model_id"]
-    rows = db.execute("SELECT * FROM models WHERE set_id = ? ORDER BY version DESC", (set_id,)).fetchall()
-    return [_model_public(r, current, settings.data_dir) for r in rows]
+    current = set_or_404(db, set_id)["current_model_id"]
+    return [_model_public(r, current, settings.data_dir) for r in models.of_set(db, set_id)]
 
 
 @router.get("/models/{modelId}", response_model=ModelPublic, tags=["models"])
@@ -122,23 +106,19 @@ def _job_public(row: sqlite3.Row) -> TrainingJobPublic:
 
 
 def _job_row(db: sqlite3.Connection, job_id: int) -> sqlite3.Row:
-    return row_or_404(db, "SELECT * FROM training_jobs WHERE id = ?", job_id, "training job")
+    return found(job_rows.get(db, job_id), "training job", job_id)
 
 
 def _trainable(db: sqlite3.Connection, set_id: int, min_frames: int) -> None:
     """422 unless the set has neutral plus at least one expression, each with enough frames."""
-    expressions = db.execute(
-        "SELECT e.name, e.is_neutral, coalesce(sum(r.frame_count), 0) AS frames FROM expressions e"
-        " LEFT JOIN recordings r ON r.expression_id = e.id WHERE e.set_id = ? GROUP BY e.id ORDER BY e.is_neutral DESC, e.id",
-        (set_id,),
-    ).fetchall()
-    if len(expressions) < 2:
+    counted = expressions.counted_of_set(db, set_id)
+    if len(counted) < 2:
         raise HTTPException(
             422,
-            f"expression set {set_id} has fewer than two expressions (only {expressions[0]['name']!r}); add at least "
+            f"expression set {set_id} has fewer than two expressions (only {counted[0]['name']!r}); add at least "
             "one expression besides neutral before training",
         )
-    short = [f"{e['name']!r} has {e['frames']}" for e in expressions if e["frames"] < min_frames]
+    short = [f"{e['name']!r} has {e['frame_count']}" for e in counted if e["frame_count"] < min_frames]
     if short:
         raise HTTPException(
             422,
@@ -160,9 +140,9 @@ def create_training_job(
     """Start training the set's recordings in a worker process; follow it at /jobs/{jobId}(/events)."""
     options = body or TrainingJobCreate()
     with dbm.transaction(db):
-        row = get_set_row(db, set_id)
+        row = set_or_404(db, set_id)
         _trainable(db, set_id, settings.min_frames_per_expression)
-        blocks = set_blocks(row)
+        blocks = sets.blocks(row)
         # What the worker trains on is fixed here, in the same transaction as the checks.
         config = {
             "setId": set_id,
@@ -174,22 +154,15 @@ def create_training_job(
             "trainingDataHash": set_training_hash(db, row),
             "recordings": [
                 {"id": r["id"], "label": r["label"], "file": r["file"], "sha256": r["sha256"]}
-                for r in current_training_inputs(db, set_id)
+                for r in recordings.training_inputs(db, set_id)
             ],
         }
-        job_id = db.execute(
-            "INSERT INTO training_jobs (set_id, status, progress, stage, training_data_hash, config, created_at)"
-            " VALUES (?, 'queued', 0, 'waiting for a free worker', ?, ?, ?)",
-            (set_id, config["trainingDataHash"], json.dumps(config), now_iso()),
-        ).lastrowid
+        job_id = job_rows.insert_queued(db, set_id, config["trainingDataHash"], config)
     try:
         jobs.submit(job_id)
     except RuntimeError as exc:
         with dbm.transaction(db):
-            db.execute(
-                "UPDATE training_jobs SET status = 'failed', error = ?, finished_at = ? WHERE id = ?",
-                (f"could not start: {exc}", now_iso(), job_id),
-            )
+            job_rows.mark_failed(db, job_id, f"could not start: {exc}")
         raise HTTPException(503, f"training job {job_id} could not start: {exc}") from None
     return _job_public(_job_row(db, job_id))
 
@@ -199,12 +172,9 @@ def list_training_jobs(
     db: Db, set_id: Annotated[int | None, Query(alias="setId", description="Only this set's jobs.")] = None
 ) -> list[TrainingJobPublic]:
     """Training jobs, newest first."""
-    if set_id is None:
-        rows = db.execute("SELECT * FROM training_jobs ORDER BY id DESC").fetchall()
-    else:
-        get_set_row(db, set_id)
-        rows = db.execute("SELECT * FROM training_jobs WHERE set_id = ? ORDER BY id DESC", (set_id,)).fetchall()
-    return [_job_public(r) for r in rows]
+    if set_id is not None:
+        set_or_404(db, set_id)
+    return [_job_public(r) for r in job_rows.newest_first(db, set_id)]
 
 
 @router.get("/jobs/{jobId}", response_model=TrainingJobPublic, tags=["training"])
@@ -236,7 +206,7 @@ async def stream_training_job_events(
     last = None
     with closing(dbm.connect(settings.db_path)) as conn:
         while True:
-            row = conn.execute("SELECT * FROM training_jobs WHERE id = ?", (job_id,)).fetchone()
+            row = job_rows.get(conn, job_id)
             if row is None:  # its set was deleted
                 return
             job = _job_public(row)

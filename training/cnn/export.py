@@ -4,7 +4,7 @@ Usage:
     python -m training.cnn.export CKPT --out model.onnx [--vectors tests/vectors/cnn_tiny.v1.json]
         [--opset 17] [--tolerance 1e-4] [--no-embed-model] [--install [DATA_DIR] [--name NAME]]
 
---install copies the checked network and a sidecar (server.canonical_models) into the data folder's
+--install copies the checked network and a sidecar (common.model_install) into the data folder's
 canonical-models/ (default: $MIMIC_DATA_DIR or ./data), where the app's Settings → Tracking →
 Canonical expressions lists it. Only the plain CNN (the r-CNN needs HoG + LBP as a second input,
 which the browser's canonical worker does not compute).
@@ -184,7 +184,7 @@ def install(onnx_path: Path, data_dir: Path, name: str | None = None, log=print)
     """Copy an exported plain-CNN network and its sidecar into ``data_dir``/canonical-models."""
     import onnx
 
-    from server.canonical_models import install_model
+    from common.model_install import install_model
 
     proto = onnx.load(str(onnx_path))
     meta = next((json.loads(p.value) for p in proto.metadata_props if p.key == "mimic.cnn"), None)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from .topology import BLENDSHAPE_COUNT, BLENDSHAPE_INDEX, NEUTRAL_INDEX
+from common.blendshapes import BLENDSHAPE_COUNT, BLENDSHAPE_INDEX, NEUTRAL_INDEX
 
 # Vertices (MediaPipe indices) that no expression moves much: the rigid-alignment anchors.
 STABLE_VERTICES = [10, 338, 297, 332, 109, 67, 103, 151, 9, 8, 168, 6, 197, 195, 5, 234, 454, 127, 356,

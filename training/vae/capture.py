@@ -1,6 +1,6 @@
 """Recorded face data: one FaceLandmarker frame → the 468 mesh vertices in the canonical face frame.
 
-This is the reference of what the browser uploads per frame ("record face data", server/face_data.py)
+This is the reference of what the browser uploads per frame ("record face data", common/face_data.py)
 and what the identity encoder gets for a performer's neutral; the TypeScript port must agree with
 it on ``tests/vectors/face_capture.v1.json`` (``python -m training.vae.vectors``).
 

@@ -11,7 +11,7 @@ CSV layout (header row required; paths relative to the CSV's folder)::
 * ``obj``: a Wavefront OBJ; only ``v x y z`` lines are read (faces are optional, and when present
   must match the first file's). All files must have the same vertex count (shared topology);
   positions are centimetres unless ``scale`` says otherwise.
-* blendweight columns (optional): any of the 52 names of ``topology.BLENDSHAPE_NAMES``; absent
+* blendweight columns (optional): any of the 52 names of ``common.blendshapes.BLENDSHAPE_NAMES``; absent
   names are 0. A row with all its blendweight cells empty (or a CSV without such columns) has
   unknown blendweights: ``blendweights.fill_missing_blendweights`` solves them by least squares
   (the neutral row is always all zeros).
@@ -22,7 +22,7 @@ Errors name the file and line (``DatasetError``).
     python -m training.vae.dataset check DATA.csv                            # import and summarise
     python -m training.vae.dataset from-server --data-dir data OUT/faces.csv # the app's recorded face data
 
-``from-server`` reads the server's database and frame files (``server.face_data``) without changing
+``from-server`` reads the server's database and frame files (``common.face_data``) without changing
 them: every capture session with neutral frames becomes one identity (``p<performer>-s<session>``;
 no names leave the server), its neutral row the mean of its neutral frames, and every other recorded
 expression ``--frames-per-expression`` rows (default 1): the frames split into that many runs in
@@ -38,8 +38,9 @@ from pathlib import Path
 
 import numpy as np
 
+from common.blendshapes import BLENDSHAPE_COUNT, BLENDSHAPE_INDEX, BLENDSHAPE_NAMES
+
 from .synthetic import FaceData
-from .topology import BLENDSHAPE_COUNT, BLENDSHAPE_INDEX, BLENDSHAPE_NAMES
 
 REQUIRED_COLUMNS = ("identity", "expression", "obj")
 
@@ -203,8 +204,8 @@ def export_from_server(data_dir: Path, out_csv: Path, frames_per_expression: int
     import sqlite3
     from contextlib import closing
 
-    from server.face_data import NEUTRAL, session_frames
-    from server.settings import DATABASE_FILENAME
+    from common.data_folder import DATABASE_FILENAME
+    from common.face_data import NEUTRAL, capture_sessions, session_frames
 
     if frames_per_expression < 1:
         raise DatasetError(f"--frames-per-expression must be at least 1, got {frames_per_expression}")
@@ -225,7 +226,7 @@ def export_from_server(data_dir: Path, out_csv: Path, frames_per_expression: int
     with closing(sqlite3.connect(f"file:{db_path}?mode=ro", uri=True)) as conn:
         conn.row_factory = sqlite3.Row
         try:
-            sessions = conn.execute("SELECT id, performer_id FROM face_sessions ORDER BY id").fetchall()
+            sessions = capture_sessions(conn)
         except sqlite3.OperationalError as exc:
             raise DatasetError(f"{db_path}: no face data tables ({exc}); start the server once to migrate it") from None
         rows: list[list[str]] = []

@@ -26,8 +26,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from common.blendshapes import BLENDSHAPE_NAMES
+
 from .model import DecoderPart, ExpressionPart, IdentityPart
-from .topology import BLENDSHAPE_NAMES, NOSE_BRIDGE, NOSE_TIP
+from .topology import NOSE_BRIDGE, NOSE_TIP
 from .train import load_checkpoint
 
 OPSET = 17

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .topology import NEUTRAL_INDEX
+from common.blendshapes import NEUTRAL_INDEX
 
 
 @dataclass

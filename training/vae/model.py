@@ -14,8 +14,9 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from common.blendshapes import BLENDSHAPE_COUNT, NEUTRAL_INDEX
+
 from .config import VAEConfig
-from .topology import BLENDSHAPE_COUNT, NEUTRAL_INDEX
 
 
 class ResBlock(nn.Module):

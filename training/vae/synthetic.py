@@ -45,7 +45,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from .topology import BLENDSHAPE_COUNT, BLENDSHAPE_INDEX, BLENDSHAPE_NAMES, adjacency, load_topology
+from common.blendshapes import BLENDSHAPE_COUNT, BLENDSHAPE_INDEX, BLENDSHAPE_NAMES
+
+from .topology import adjacency, load_topology
 
 B = BLENDSHAPE_INDEX
 

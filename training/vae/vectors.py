@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from common.blendshapes import BLENDSHAPE_INDEX, BLENDSHAPE_NAMES
+
 from .blendweights import STABLE_VERTICES
 from .capture import (
     FRAMES_PATH,
@@ -38,7 +40,7 @@ from .capture import (
     canonical_space_vertices,
 )
 from .landmarks import normalize_landmarks
-from .topology import BLENDSHAPE_INDEX, BLENDSHAPE_NAMES, load_topology
+from .topology import load_topology
 
 ROOT = Path(__file__).resolve().parents[2]
 MODEL_DIR = ROOT / "models" / "face"

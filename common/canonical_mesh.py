@@ -8,7 +8,7 @@ triangle list into the source tree) keeps the mesh in step with whatever bundle 
 Only the protobuf wire format is needed, so this module decodes it directly instead of pulling in
 the protobuf runtime and MediaPipe's .proto files.
 
-    python -m server.assets.canonical_mesh public/models/face_landmarker.task public/models/canonical_face_mesh.json
+    python -m common.canonical_mesh public/models/face_landmarker.task public/models/canonical_face_mesh.json
 """
 
 from __future__ import annotations
@@ -142,7 +142,7 @@ def mesh_to_json(mesh: CanonicalMesh, source: str) -> dict:
 
 def main(argv: list[str]) -> int:
     if len(argv) != 2:
-        print("usage: python -m server.assets.canonical_mesh BUNDLE.task OUT.json", file=sys.stderr)
+        print("usage: python -m common.canonical_mesh BUNDLE.task OUT.json", file=sys.stderr)
         return 2
     task, out = Path(argv[0]), Path(argv[1])
     mesh = read_canonical_mesh(task)

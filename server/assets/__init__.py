@@ -1,1 +1,0 @@
-"""Model assets taken from registry packages: fetched, verified and unpacked at setup, never at run time."""
