@@ -180,7 +180,8 @@ interface StoredTake {
 
 /**
  * Record a take with O … O (at least `minFrames` frames: a count, so it means the same on any
- * machine) while noting every drawn frame; returns the drawn frames and the take as the server stored it.
+ * machine) while noting every drawn frame; returns the drawn frames and the take as the server
+ * stored it, then deletes the take.
  */
 export async function recordTakeWatchingExpressions(page: Page, minFrames: number): Promise<{ drawn: DrawnFrame[]; take: StoredTake; takeId: number }> {
   await page.evaluate(() => {
@@ -199,18 +200,25 @@ export async function recordTakeWatchingExpressions(page: Page, minFrames: numbe
   await expectAttribute(page, 'takes-panel', 'data-mode', 'recording');
   const clockFrames = async () => Number(await page.getByTestId('take-clock').locator('span').getAttribute('data-frames'));
   await whileProgressing(page, `a take of ${minFrames} frames`, async () => (await clockFrames()) > minFrames, clockFrames);
-  await page.keyboard.press('o');
-  const editor = page.getByTestId('take-editor');
-  await editor.waitFor({ state: 'visible', timeout: 120_000 });
-  const takeId = Number(await editor.getAttribute('data-take-id'));
+  // Stop watching before the take stops: its editor then replays the take on the characters.
   const drawn = await page.evaluate(() => {
     const w = window as unknown as { __drawn: DrawnFrame[]; __stopDrawn: () => void };
     w.__stopDrawn();
     return w.__drawn;
   });
+  await page.keyboard.press('o');
+  const editor = page.getByTestId('take-editor');
+  await editor.waitFor({ state: 'visible', timeout: 120_000 });
+  const takeId = Number(await editor.getAttribute('data-take-id'));
   const res = await page.request.get(`/api/takes/${takeId}`);
   if (!res.ok()) throw new Error(`/api/takes/${takeId}: ${res.status()} ${await res.text()}`);
-  return { drawn, take: (await res.json()) as StoredTake, takeId };
+  const take = (await res.json()) as StoredTake;
+  // Leave the server's takes as they were (one server serves every spec): back to live, then delete it.
+  await page.getByTestId('take-close').click();
+  await editor.waitFor({ state: 'hidden', timeout: 60_000 });
+  const del = await page.request.delete(`/api/takes/${takeId}`);
+  if (!del.ok()) throw new Error(`DELETE /api/takes/${takeId}: ${del.status()} ${await del.text()}`);
+  return { drawn, take, takeId };
 }
 
 async function expectAttribute(page: Page, testId: string, name: string, value: string, timeoutMs = 60_000): Promise<void> {

@@ -7,26 +7,23 @@
  * Ctrl+Z undo the last delete or retake.
  */
 import { useCallback, useEffect, useMemo, useRef, useState } from 'react';
-import { api, followJob, type Expression, type ExpressionSet, type ExpressionSetSummary, type ModelDocument, type Recording, type RecordingData, type TrainingJob } from '../api/client';
 import type { ExpressionBindings } from '../characters/expressionBindings';
 import type { SwapSlotInfo } from '../characters/types';
 import type { SessionPort } from '../session/port';
 import type { Settings } from '../state/settings';
-import { analyzeFiles } from '../expressions/clipAnalyzer';
 import { confusionOf } from '../expressions/coaching';
-import { describeTake, featureModeFor, RecordingBuilder } from '../expressions/recording';
-import { MIN_TAKE_FRAMES, recordTake } from '../expressions/takeRecorder';
+import { MIN_TAKE_FRAMES } from '../expressions/takeRecorder';
 import { loadPrefs, savePrefs, type ExpressionPrefs } from '../expressions/storage';
-import { applyTuning, DEFAULT_TUNING, STICKINESS_RANGE, thresholdFor, type ModelTuning } from '../expressions/tuning';
-import { canonicalName } from '../classify/canonicalLabels';
+import { DEFAULT_TUNING, STICKINESS_RANGE, thresholdFor } from '../expressions/tuning';
 import { BindingsEditor } from './BindingsEditor';
 import { CalibrationWizard } from './CalibrationWizard';
 import { CoachingView } from './CoachingView';
+import { useExpressionSet } from './expressions/useExpressionSet';
+import { useSetModel, useTrainingJob } from './expressions/useSetModel';
+import { useTakeCapture } from './expressions/useTakeCapture';
 import { ProbabilityPlot, type ProbabilityPlotHandle } from './ProbabilityPlot';
 import { labelColour } from './probabilityHistory';
 import { isTypingTarget } from './keyboard';
-
-const THUMBS_PER_TAKE = 6;
 
 /** Feature choices offered for a new set; the first is the default. */
 export const FEATURE_PRESETS = [
@@ -38,57 +35,20 @@ export const FEATURE_PRESETS = [
   { id: 'geometry+cnn', label: 'Handcrafted (geometry) + CNN', blocks: ['eq5', 'mesh', 'blendshapes', 'cnn'] },
 ] as const;
 
-type Capture =
-  | { readonly phase: 'countdown'; readonly expressionId: number; readonly replaceId: number | null; readonly secondsLeft: number }
-  | { readonly phase: 'recording'; readonly expressionId: number; readonly replaceId: number | null; readonly frames: number };
-
-interface Undo {
-  readonly what: string;
-  readonly run: () => Promise<void>;
-}
-
-interface LoadedModel {
-  readonly id: number;
-  readonly doc: ModelDocument;
-}
-
 export interface ExpressionsPanelProps {
   readonly session: SessionPort;
   readonly settings: Settings;
   readonly cutoutSlots: readonly SwapSlotInfo[] | null;
 }
 
-function grabThumbnail(el: HTMLVideoElement | HTMLImageElement | undefined, mirror: boolean): string | null {
-  if (!el) return null;
-  const w0 = el instanceof HTMLVideoElement ? el.videoWidth : el.naturalWidth;
-  const h0 = el instanceof HTMLVideoElement ? el.videoHeight : el.naturalHeight;
-  if (!w0 || !h0) return null;
-  const c = document.createElement('canvas');
-  c.height = 48;
-  c.width = Math.round((48 * w0) / h0);
-  const ctx = c.getContext('2d');
-  if (!ctx) return null;
-  if (mirror) {
-    ctx.translate(c.width, 0);
-    ctx.scale(-1, 1);
-  }
-  ctx.drawImage(el, 0, 0, c.width, c.height);
-  return c.toDataURL('image/jpeg', 0.7);
-}
-
+/**
+ * The panel composes four parts (ui/expressions/): the set on the server with undo
+ * (useExpressionSet), the take state machine (useTakeCapture), the model in the live session
+ * (useSetModel) and training jobs (useTrainingJob); it keeps the messages, the forms, the keyboard.
+ */
 export function ExpressionsPanel({ session, settings, cutoutSlots }: ExpressionsPanelProps) {
-  const [sets, setSets] = useState<ExpressionSetSummary[]>([]);
-  const [loaded, setLoaded] = useState(false);
-  const [set, setSet] = useState<ExpressionSet | null>(null);
-  const [recordings, setRecordings] = useState<Record<number, Recording[]>>({});
-  const [selectedId, setSelectedId] = useState<number | null>(null);
-  const [capture, setCapture] = useState<Capture | null>(null);
-  const [job, setJob] = useState<TrainingJob | null>(null);
-  const [model, setModel] = useState<LoadedModel | null>(null);
-  const [modelMessage, setModelMessage] = useState<string | null>(null);
   const [prefs, setPrefs] = useState<ExpressionPrefs>(() => loadPrefs());
   const [message, setMessage] = useState<{ tone: 'info' | 'error'; text: string } | null>(null);
-  const [undo, setUndo] = useState<Undo | null>(null);
   const [progress, setProgress] = useState<{ what: string; fraction: number } | null>(null);
   const [newSetName, setNewSetName] = useState('');
   const [showNewSet, setShowNewSet] = useState(false);
@@ -96,15 +56,14 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
   const [newExpression, setNewExpression] = useState('');
   const [countdownS, setCountdownS] = useState(3);
   const [takeS, setTakeS] = useState(1.5);
-  const thumbs = useRef(new Map<number, string[]>());
   const plot = useRef<ProbabilityPlotHandle>(null);
   const uploadFor = useRef<number | null>(null);
   const uploadInput = useRef<HTMLInputElement>(null);
   const importInput = useRef<HTMLInputElement>(null);
-  const cancelCapture = useRef<(() => void) | null>(null);
 
   const fail = useCallback((err: unknown) => setMessage({ tone: 'error', text: err instanceof Error ? err.message : String(err) }), []);
   const info = useCallback((text: string) => setMessage({ tone: 'info', text }), []);
+  const clearMessage = useCallback(() => setMessage(null), []);
   const updatePrefs = useCallback((f: (p: ExpressionPrefs) => ExpressionPrefs) => {
     setPrefs((p) => {
       const next = f(p);
@@ -113,351 +72,36 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
     });
   }, []);
 
-  const expressions: Expression[] = set?.expressions ?? [];
+  const store = useExpressionSet({ info, fail, clearMessage, setProgress, updatePrefs });
+  const { sets, loaded, set, recordings, selectedId, setSelectedId, undo, thumbs, openSet, runUndo } = store;
+  const expressions = set?.expressions ?? [];
   const selected = expressions.find((e) => e.id === selectedId) ?? null;
-  const tuning: ModelTuning = (model && prefs.tuning[String(model.id)]) || DEFAULT_TUNING;
   const setKey = set ? String(set.id) : null;
   const bindings: ExpressionBindings = useMemo(() => (setKey && prefs.bindings[setKey]) || {}, [setKey, prefs.bindings]);
 
-  // --- loading -------------------------------------------------------------------------------
-
-  const refreshSet = useCallback(async (setId: number) => {
-    const s = await api.getSet(setId);
-    const recs = await Promise.all(s.expressions.map((e) => api.listRecordings(e.id)));
-    setSet(s);
-    setRecordings(Object.fromEntries(s.expressions.map((e, i) => [e.id, recs[i]])));
-    setSelectedId((cur) => (s.expressions.some((e) => e.id === cur) ? cur : (s.expressions[0]?.id ?? null)));
-    return s;
-  }, []);
-
-  const openSet = useCallback(
-    async (setId: number | null) => {
-      setMessage(null);
-      setUndo(null);
-      if (setId === null) {
-        setSet(null);
-        setModel(null);
-        updatePrefs((p) => ({ ...p, lastSetId: null }));
-        return;
-      }
-      try {
-        await refreshSet(setId);
-        updatePrefs((p) => ({ ...p, lastSetId: setId }));
-      } catch (err) {
-        setSet(null);
-        updatePrefs((p) => ({ ...p, lastSetId: null }));
-        fail(err);
-      }
-    },
-    [refreshSet, updatePrefs, fail],
-  );
-
-  // Reopening the page restores the last set (and, below, its trained model).
-  useEffect(() => {
-    void (async () => {
-      try {
-        const list = await api.listSets();
-        setSets(list);
-        const last = loadPrefs().lastSetId;
-        if (last !== null && list.some((s) => s.id === last)) await openSet(last);
-        else if (last !== null) {
-          updatePrefs((p) => ({ ...p, lastSetId: null }));
-          info('The set used last time no longer exists on this server.');
-        }
-      } catch (err) {
-        fail(err);
-      } finally {
-        setLoaded(true);
-      }
-    })();
-    // eslint-disable-next-line react-hooks/exhaustive-deps
-  }, []);
-
-  // The live worker computes the set's full feature blocks only while a take is being prepared or
-  // recorded (from the countdown on); otherwise only what the active model reads (the pipeline adds that).
-  const capturing = capture !== null;
-  useEffect(() => {
-    session.setFeatureMode(set && capturing ? featureModeFor(set.featureBlocks) : 'off');
-  }, [session, set, capturing]);
-
-  // The set's current model, fetched when it changes.
-  const currentModelId = set?.currentModelId ?? null;
-  useEffect(() => {
-    if (currentModelId === null) {
-      setModel(null);
-      return;
-    }
-    if (model?.id === currentModelId) return;
-    let cancelled = false;
-    api
-      .getModelDocument(currentModelId)
-      .then((doc) => !cancelled && setModel({ id: currentModelId, doc }))
-      .catch((err) => !cancelled && fail(err));
-    return () => {
-      cancelled = true;
-    };
-  }, [currentModelId, model?.id, fail]);
-
-  // Run the model, with the performer's tuning, in the live worker.
-  const tunedDoc = useMemo(() => (model ? applyTuning(model.doc, tuning) : null), [model, tuning]);
-  // A set of canonical expressions only (what "Teach Mimic your face" makes) runs blended with the network.
-  const blendCanonical = !!model && model.doc.labels.every((l) => canonicalName(l) !== null);
-  useEffect(() => {
-    plot.current?.clear();
-    session.setModel(tunedDoc, { blendCanonical, setId: set?.id, modelId: model?.id, setName: set?.name }).then(
-      (r) => setModelMessage(r.ok ? (tunedDoc ? r.message : null) : r.message),
-      (err) => setModelMessage(String(err)),
-    );
-  }, [session, tunedDoc, blendCanonical]);
-
-  useEffect(() => session.setExpressionBindings(bindings), [session, bindings]);
-
-  // The probability plot hears every frame that was recognised.
-  useEffect(
-    () =>
-      session.addFrameListener((r) => {
-        // The frame's one expression: the set's (or the blend's) posterior and label, as the cutout shows it.
-        const e = r.expression;
-        if ((e.source === 'custom' || e.source === 'blend') && e.posterior) plot.current?.push(r.timestampMs, e.labels, e.posterior, e.label);
-      }),
-    [session],
-  );
-
-  // --- sets ----------------------------------------------------------------------------------
+  const { capture, startCapture, cancel } = useTakeCapture({
+    session, set, countdownS, takeS, mirror: settings.mirror, saveTake: store.saveTake, info, fail, clearMessage,
+  });
+  const { model, modelMessage, tuning, setTuning } = useSetModel({ session, set, capturing: capture !== null, prefs, updatePrefs, bindings, plot, fail });
+  const { job, train, training } = useTrainingJob({ refreshSet: store.refreshSet, info, fail, clearMessage });
 
   const createSet = async () => {
     const name = newSetName.trim();
     if (!name) return fail(new Error('Give the new set a name.'));
     const preset = FEATURE_PRESETS.find((p) => p.id === newSetPreset) ?? FEATURE_PRESETS[0];
-    try {
-      const s = await api.createSet({ name, featureBlocks: [...preset.blocks] });
-      setSets(await api.listSets());
+    if (await store.createSet(name, preset.blocks)) {
       setNewSetName('');
       setShowNewSet(false);
-      await openSet(s.id);
-      info(`Set "${s.name}" created. Record neutral first, then add expressions.`);
-    } catch (err) {
-      fail(err);
     }
   };
-
-  const deleteSet = async () => {
-    if (!set) return;
-    if (!window.confirm(`Delete the set "${set.name}" with all its recordings and models? Export it first to keep a copy.`)) return;
-    try {
-      await api.deleteSet(set.id);
-      setSets(await api.listSets());
-      await openSet(null);
-      info(`Set "${set.name}" deleted.`);
-    } catch (err) {
-      fail(err);
-    }
-  };
-
-  const importSet = async (file: File) => {
-    try {
-      setProgress({ what: `Importing ${file.name}`, fraction: 0.5 });
-      const s = await api.importSet(await file.text());
-      setSets(await api.listSets());
-      await openSet(s.id);
-      info(`Imported "${s.name}" (${s.expressions.length} expressions).`);
-    } catch (err) {
-      fail(err);
-    } finally {
-      setProgress(null);
-    }
-  };
-
-  // --- expressions ---------------------------------------------------------------------------
 
   const addExpression = async () => {
-    const name = newExpression.trim();
-    if (!set || !name) return;
-    try {
-      const e = await api.addExpression(set.id, name);
-      setNewExpression('');
-      await refreshSet(set.id);
-      setSelectedId(e.id);
-      info(`Added "${e.name}". Press C (or Record) and hold the expression.`);
-    } catch (err) {
-      fail(err);
-    }
-  };
-
-  const deleteExpression = async (e: Expression) => {
-    if (!set) return;
-    try {
-      const kept = await Promise.all((recordings[e.id] ?? []).map((r) => api.getRecordingFrames(r.id)));
-      await api.deleteExpression(e.id);
-      await refreshSet(set.id);
-      const setId = set.id;
-      setUndo({
-        what: `deleting "${e.name}"`,
-        run: async () => {
-          const restored = await api.addExpression(setId, e.name);
-          for (const data of kept) await api.addRecording(restored.id, data);
-          await refreshSet(setId);
-        },
-      });
-      info(`Deleted "${e.name}".`);
-    } catch (err) {
-      fail(err);
-    }
-  };
-
-  const deleteRecording = async (r: Recording) => {
-    if (!set) return;
-    try {
-      const data = await api.getRecordingFrames(r.id);
-      await api.deleteRecording(r.id);
-      await refreshSet(set.id);
-      const setId = set.id;
-      const pics = thumbs.current.get(r.id);
-      setUndo({
-        what: 'deleting the take',
-        run: async () => {
-          const back = await api.addRecording(r.expressionId, data);
-          if (pics) thumbs.current.set(back.id, pics);
-          await refreshSet(setId);
-        },
-      });
-    } catch (err) {
-      fail(err);
-    }
-  };
-
-  const runUndo = async () => {
-    if (!undo) return;
-    setUndo(null);
-    try {
-      await undo.run();
-      info(`Undid ${undo.what}.`);
-    } catch (err) {
-      fail(err);
-    }
-  };
-
-  // --- recording -----------------------------------------------------------------------------
-
-  const saveTake = async (expressionId: number, replaceId: number | null, data: RecordingData, pics: string[]) => {
-    if (!set) return;
-    const setId = set.id;
-    const previous = replaceId !== null ? await api.getRecordingFrames(replaceId) : null;
-    const saved = replaceId !== null ? await api.replaceRecording(replaceId, data) : await api.addRecording(expressionId, data);
-    thumbs.current.set(saved.id, pics);
-    await refreshSet(setId);
-    if (previous && replaceId !== null) {
-      setUndo({ what: 'the retake', run: async () => void (await api.replaceRecording(replaceId, previous), await refreshSet(setId)) });
-    }
-  };
-
-  const startCapture = (expressionId: number, replaceId: number | null) => {
-    if (!set || capture) return;
-    const source = session.currentSource;
-    if (!source) return fail(new Error('Start the camera (or open a video) first — or upload clips for this expression.'));
-    setMessage(null);
-    const blocks = set.featureBlocks as RecordingBuilder['blocks'];
-    session.setFeatureMode(featureModeFor(blocks)); // now, so not even a countdown of 0 loses frames
-    let cancelled = false;
-    let timers: ReturnType<typeof setTimeout>[] = [];
-    const take = new AbortController();
-    cancelCapture.current = () => {
-      cancelled = true;
-      timers.forEach(clearTimeout);
-      take.abort();
-      setCapture(null);
-      cancelCapture.current = null;
-      info('Recording cancelled.');
-    };
-    const record = async () => {
-      if (cancelled) return;
-      const pics: string[] = [];
-      setCapture({ phase: 'recording', expressionId, replaceId, frames: 0 });
-      const takeMs = takeS * 1000;
-      for (let k = 0; k < THUMBS_PER_TAKE; k++) {
-        timers.push(setTimeout(() => {
-          const p = grabThumbnail(session.currentSource?.element, settings.mirror);
-          if (p) pics.push(p);
-        }, ((k + 0.5) * takeMs) / THUMBS_PER_TAKE));
-      }
-      // A slow machine (few frames per second) records on until the take has enough frames.
-      const builder = await recordTake(session, blocks, takeMs, {
-        signal: take.signal,
-        onFrames: (kept) => setCapture((c) => (c && c.phase === 'recording' ? { ...c, frames: kept } : c)),
-      });
-      if (cancelled) return;
-      cancelCapture.current = null;
-      setCapture(null);
-      const counts = builder.counts;
-      const text = describeTake(counts, MIN_TAKE_FRAMES);
-      if (counts.kept < MIN_TAKE_FRAMES) return fail(new Error(text));
-      saveTake(expressionId, replaceId, builder.toRecordingData(), pics).then(() => info(text), fail);
-    };
-    const tick = (left: number) => {
-      if (cancelled) return;
-      if (left <= 0) return void record();
-      setCapture({ phase: 'countdown', expressionId, replaceId, secondsLeft: left });
-      timers.push(setTimeout(() => tick(left - 1), 1000));
-    };
-    timers = [];
-    tick(countdownS);
+    if (await store.addExpression(newExpression.trim())) setNewExpression('');
   };
 
   const retakeLast = (expressionId: number) => {
     const recs = recordings[expressionId] ?? [];
     startCapture(expressionId, recs.length ? recs[recs.length - 1].id : null);
-  };
-
-  const uploadFiles = async (expressionId: number, files: File[]) => {
-    if (!set || !files.length) return;
-    try {
-      const results = await analyzeFiles(files, set.featureBlocks as RecordingBuilder['blocks'], (p) =>
-        setProgress({ what: `Analysing ${p.file}`, fraction: p.fraction }),
-        settings,
-      );
-      const lines: string[] = [];
-      for (const { file, builder } of results) {
-        const counts = builder.counts;
-        if (counts.kept === 0) {
-          lines.push(`${file}: no usable face found`);
-          continue;
-        }
-        const saved = await api.addRecording(expressionId, builder.toRecordingData());
-        thumbs.current.delete(saved.id);
-        lines.push(`${file}: ${describeTake(counts, 1)}`);
-      }
-      await refreshSet(set.id);
-      const anyKept = results.some((r) => r.builder.counts.kept > 0);
-      (anyKept ? info : (t: string) => fail(new Error(t)))(lines.join('; '));
-    } catch (err) {
-      fail(err);
-    } finally {
-      setProgress(null);
-    }
-  };
-
-  // --- training ------------------------------------------------------------------------------
-
-  const train = async () => {
-    if (!set) return;
-    setMessage(null);
-    try {
-      const started = await api.startTraining(set.id);
-      setJob(started);
-      const done = await followJob(started, setJob);
-      setJob(done);
-      if (done.status === 'failed') throw new Error(`Training failed: ${done.error ?? 'no reason given'}`);
-      await refreshSet(set.id);
-      info('Trained. Perform your expressions: the plot shows what Mimic sees.');
-    } catch (err) {
-      fail(err);
-    }
-  };
-  const training = job !== null && (job.status === 'queued' || job.status === 'running');
-
-  const setTuning = (t: ModelTuning) => {
-    if (!model) return;
-    updatePrefs((p) => ({ ...p, tuning: { ...p.tuning, [String(model.id)]: t } }));
   };
 
   // --- keyboard ------------------------------------------------------------------------------
@@ -472,7 +116,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
       }
       if (e.ctrlKey || e.metaKey || e.altKey || !set) return;
       const k = e.key;
-      if (k === 'Escape' && cancelCapture.current) cancelCapture.current();
+      if (k === 'Escape') cancel();
       else if ((k === 'c' || k === 'C') && selected && !e.shiftKey) startCapture(selected.id, null);
       else if ((k === 'x' || k === 'X') && selected) retakeLast(selected.id);
       else if (k === 'ArrowDown' || k === 'ArrowUp') {
@@ -506,14 +150,14 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
         {set && (
           <>
             <a className="button" href={`/api/sets/${set.id}/export`} download data-testid="export-set" title="Download the set, its recordings and model as one file">Export</a>
-            <button onClick={() => void deleteSet()} title="Delete this set">Delete</button>
+            <button onClick={() => void store.deleteSet()} title="Delete this set">Delete</button>
           </>
         )}
         <button onClick={() => importInput.current?.click()} data-testid="import-set" title="Add a set from an exported file">Import…</button>
         {sets.length > 0 && !showNewSet && <button onClick={() => setShowNewSet(true)} data-testid="new-set-toggle">New…</button>}
         <input ref={importInput} type="file" accept=".json,application/json" hidden data-testid="import-input" onChange={(e) => {
           const f = e.target.files?.[0];
-          if (f) void importSet(f);
+          if (f) void store.importSet(f);
           e.target.value = '';
         }} />
       </div>
@@ -522,8 +166,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
         onError={fail}
         onDone={(setId, seconds) => {
           void (async () => {
-            setSets(await api.listSets());
-            await openSet(setId);
+            await store.adoptSet(setId);
             info(`Mimic learnt your face in ${seconds.toFixed(1)} s: your seven expressions now run blended with the canonical network.`);
           })().catch(fail);
         }}
@@ -600,7 +243,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
                     <span className="grow" />
                     <button onClick={(ev) => (ev.stopPropagation(), startCapture(e.id, null))} disabled={!!capture} data-testid={`record-${label}`} title="Record (C)">Record</button>
                     <button onClick={(ev) => (ev.stopPropagation(), (uploadFor.current = e.id), uploadInput.current?.click())} data-testid={`upload-${label}`} title="Use video clips or images">Upload…</button>
-                    {!e.isNeutral && <button onClick={(ev) => (ev.stopPropagation(), void deleteExpression(e))} title="Delete this expression" data-testid={`delete-${label}`}>✕</button>}
+                    {!e.isNeutral && <button onClick={(ev) => (ev.stopPropagation(), void store.deleteExpression(e))} title="Delete this expression" data-testid={`delete-${label}`}>✕</button>}
                   </div>
                   {c && (
                     <div className={`expr-capture ${c.phase}`} data-testid="capture-status" data-phase={c.phase}>
@@ -616,7 +259,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
                             {!thumbs.current.has(r.id) && <span className="muted">{r.frameCount} frames · {(r.durationMs / 1000).toFixed(1)} s</span>}
                           </div>
                           <button onClick={(ev) => (ev.stopPropagation(), startCapture(e.id, r.id))} disabled={!!capture} title="Record this take again (X for the last one)">Retake</button>
-                          <button onClick={(ev) => (ev.stopPropagation(), void deleteRecording(r))} title="Delete this take" data-testid="delete-take">Delete</button>
+                          <button onClick={(ev) => (ev.stopPropagation(), void store.deleteRecording(r))} title="Delete this take" data-testid="delete-take">Delete</button>
                         </div>
                       ))}
                     </div>
@@ -640,7 +283,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
           <input ref={uploadInput} type="file" accept="video/*,image/*" multiple hidden data-testid="upload-input" onChange={(e) => {
             const files = Array.from(e.target.files ?? []);
             e.target.value = '';
-            if (uploadFor.current !== null) void uploadFiles(uploadFor.current, files);
+            if (uploadFor.current !== null) void store.uploadFiles(uploadFor.current, files, settings);
           }} />
           <form className="expr-add" onSubmit={(e) => {
             e.preventDefault();
@@ -651,7 +294,7 @@ export function ExpressionsPanel({ session, settings, cutoutSlots }: Expressions
           </form>
 
           <div className="expr-train">
-            <button onClick={() => void train()} disabled={training} data-testid="train">{training ? 'Training…' : 'Train'}</button>
+            <button onClick={() => void train(set)} disabled={training} data-testid="train">{training ? 'Training…' : 'Train'}</button>
             {job && (
               <span className="job" data-testid="training-status" data-status={job.status}>
                 <progress value={job.progress} max={1} /> {job.status === 'failed' ? 'failed' : job.stage}
