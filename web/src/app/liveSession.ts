@@ -1,87 +1,49 @@
 /**
- * The live session: wires a frame source to the tracking worker and the worker's results to the
- * characters, overlay and panels. It owns the animation loop; React only hears a low-rate snapshot
- * (4 Hz) through `onSnapshot`, so per-frame work never goes through React.
+ * The live session: wires a frame source to the tracking worker (frameFeed.ts) and the worker's
+ * results to the characters, overlay and panels. It owns the animation loop; React only hears a
+ * low-rate snapshot (4 Hz) through `onSnapshot`, so per-frame work never goes through React.
+ * Which recognisers run is recognizerWiring.ts; the cutout's artwork, cutoutArtwork.ts.
  */
-import { SWAP_SLOTS, type Character, type CutoutCharacter } from '../characters/types';
-import { canonicalSwaps, swapsForLabel, type ExpressionBindings, type SwapTracker } from '../characters/expressionBindings';
+import type { Character } from '../characters/types';
+import type { ExpressionBindings } from '../characters/expressionBindings';
 import { showsCanonicalArtwork } from '../classify/decision';
 import type { FrameSource } from '../capture/frameSource';
 import type { FeatureMode, FrameResult, PipelineMode } from '../inference/frameResult';
-import { StageStats } from '../inference/stageStats';
-import { TrackerClient } from '../inference/trackerClient';
-import { CANONICAL_MODEL, CANONICAL_MODELS, MODELS, ORT_WASM_BASE } from '../models/manifest';
-import { api } from '../api/client';
-import { resolveCanonical } from '../canonical/choice';
-import { givesCnnFeatures } from '../canonical/modelInfo';
-import { drawOverlay, uniqueEdges, type OverlayOptions } from '../ui/overlay';
 import type { Settings } from '../state/settings';
-import { modelReadsCnn, rigSettingsFrom, trackerConfigFrom } from '../state/trackerConfig';
+import { rigSettingsFrom, trackerConfigFrom } from '../state/trackerConfig';
 import type { ActiveModel, PlaybackDriver, SessionPort, SessionSnapshot } from '../session/port';
+import { CutoutArtwork } from './cutoutArtwork';
+import { FrameFeed } from './frameFeed';
+import { OverlayPainter } from './overlayPainter';
+import { RecognizerWiring, type ModelAnswer, type ModelOptions } from './recognizerWiring';
+import { sessionSnapshot } from './sessionSnapshot';
+
+/** How often React hears a snapshot without a change forcing one (4 Hz). */
+const SNAPSHOT_MS = 250;
 
 export class LiveSession implements SessionPort {
-  readonly tracker = new TrackerClient();
-  readonly stats = new StageStats(900);
-  private source: FrameSource | null = null;
+  private readonly feed = new FrameFeed(() => this.mode, () => this.snapshot(true));
+  readonly tracker = this.feed.tracker;
+  readonly stats = this.feed.stats;
+  private readonly recognizers = new RecognizerWiring(this.tracker, () => this.lastSettings, () => this.snapshot(true));
+  private readonly artwork = new CutoutArtwork();
+  private readonly overlay = new OverlayPainter();
   private characters: Character[] = [];
-  private overlay: CanvasRenderingContext2D | null = null;
-  private overlayOptions: OverlayOptions = { points: false, mesh: true, axes: true };
-  private meshEdges: Uint16Array | null = null;
-  private latest: FrameResult | null = null;
   private rendered: FrameResult | null = null;
   private raf = 0;
   private lastSnapshotMs = 0;
-  private lastFaceMs = -Infinity;
-  private framesProcessed = 0;
-  private firstFrameMs: number | null = null;
   private mode: PipelineMode = 'full';
-  private bindings: ExpressionBindings = {};
-  private swapTracker: SwapTracker = { label: null };
   private featureMode: FeatureMode = 'off';
   private lastSettings: Settings | null = null;
   private frameListeners = new Set<(r: FrameResult) => void>();
-  private lastFrameError: { message: string; atMs: number } | null = null;
-  /** The active model reads the `cnn` block: face-api's network runs, unpaused, whatever the setting. */
-  private readsCnn = false;
-  private canonicalNote: string | null = null;
-  private canonicalError: string | null = null;
-  private canonicalSeq = 0;
-  private resultListeners = new Set<(r: FrameResult) => void>();
   private playback: PlaybackDriver | null = null;
-  private model: ActiveModel | null = null;
   /** Called with each processed result after rendering (blendshape panel, tests). */
   onFrame: (r: FrameResult) => void = () => {};
   onSnapshot: (s: SessionSnapshot) => void = () => {};
 
   constructor() {
-    this.tracker.onResult = (r) => {
-      this.latest = r;
-      this.framesProcessed++;
-      this.stats.frameDone(performance.now());
-      for (const k of ['captureMs', 'queueMs', 'landmarksMs', 'poseMs', 'rigMs', 'featuresMs', 'classifyMs', 'canonicalCropMs', 'canonicalMs', 'workerMs'] as const) {
-        this.stats.record(k.replace(/Ms$/, ''), r.timings[k]);
-      }
-      for (const l of this.resultListeners) l(r);
-      if (r.faceCount > 0) {
-        this.lastFaceMs = performance.now();
-        if (this.firstFrameMs === null) this.firstFrameMs = performance.now();
-      }
-    };
-    this.tracker.onStatus = () => this.snapshot(true);
-    this.tracker.onCanonicalStatus = () => this.snapshot(true);
-    this.tracker.onFrameError = (message) => {
-      this.lastFrameError = { message, atMs: performance.now() };
-    };
     this.loop = this.loop.bind(this);
     this.raf = requestAnimationFrame(this.loop);
-    void fetch(MODELS.canonicalFaceMesh.url)
-      .then((r) => (r.ok ? r.json() : null))
-      .then((j) => {
-        if (j && Array.isArray(j.triangles)) this.meshEdges = uniqueEdges(j.triangles);
-      })
-      .catch(() => {
-        // The overlay then shows points and axes only.
-      });
   }
 
   async init(settings: Settings): Promise<number> {
@@ -90,14 +52,14 @@ export class LiveSession implements SessionPort {
     this.mode = settings.trackingOnly ? 'landmarksOnly' : 'full';
     // The canonical network is wired by applyCanonical (a user model is listed by the server first).
     const ready = this.tracker.init({ ...trackerConfigFrom(settings, this.featureMode), canonical: null });
-    void this.applyCanonical(settings);
+    void this.recognizers.applyCanonical(settings);
     return ready;
   }
 
   applySettings(settings: Settings) {
     this.lastSettings = settings;
     this.mode = settings.trackingOnly ? 'landmarksOnly' : 'full';
-    this.overlayOptions = { points: settings.showPoints, mesh: settings.showMesh, axes: settings.showAxes };
+    this.overlay.setOptions(settings);
     this.tracker.configure(settings.faceSelection, rigSettingsFrom(settings), this.featureMode);
   }
 
@@ -115,26 +77,7 @@ export class LiveSession implements SessionPort {
 
   /** Switch the canonical network (its own worker; the landmarker keeps running). */
   setCanonical(settings: Settings) {
-    void this.applyCanonical(settings);
-  }
-
-  /**
-   * Wire the network the settings choose, or face-api's while the active set reads its embedding
-   * (the `cnn` block). A user model the server cannot offer leaves none running, with the reason.
-   */
-  private async applyCanonical(settings: Settings) {
-    const seq = ++this.canonicalSeq;
-    const resolved = await resolveCanonical(settings.canonicalModel, CANONICAL_MODELS, api.listCanonicalModels);
-    if (seq !== this.canonicalSeq) return; // a newer choice won
-    let info = resolved.info;
-    this.canonicalNote = null;
-    if (this.readsCnn && !givesCnnFeatures(info)) {
-      info = CANONICAL_MODEL;
-      this.canonicalNote = "The active set reads CNN features, so face-api's network runs while it is active.";
-    }
-    this.canonicalError = info === resolved.info ? resolved.error : null;
-    if ((info?.id ?? null) !== this.tracker.canonicalModelId) this.tracker.setCanonical(info, ORT_WASM_BASE);
-    this.snapshot(true);
+    void this.recognizers.applyCanonical(settings);
   }
 
   /**
@@ -151,39 +94,19 @@ export class LiveSession implements SessionPort {
   }
 
   /** Run a trained expression model (its JSON document) on every frame, or none. */
-  async setModel(
-    doc: unknown | null,
-    options: { blendCanonical?: boolean; setId?: number; modelId?: number; setName?: string } = {},
-  ): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
-    this.swapTracker = { label: null };
-    const blend = options.blendCanonical === true;
-    const r = await this.tracker.setModel(doc, blend);
-    this.model = doc !== null && r.ok
-      ? { doc, setId: options.setId ?? null, modelId: options.modelId ?? null, setName: options.setName ?? null }
-      : null;
-    // While a custom set drives the cutout, the canonical network pauses: its core goes back to
-    // the landmarker (the custom recogniser's throughput bar), and the panel says so — except for
-    // a calibration set ("Teach Mimic your face"), whose decisions blend with the network's.
-    // A set that reads the cnn block needs the network on every few frames: never paused.
-    const readsCnn = doc !== null && r.ok && modelReadsCnn(doc);
-    this.tracker.pauseCanonical(doc !== null && r.ok && !blend && !readsCnn);
-    if (readsCnn !== this.readsCnn) {
-      this.readsCnn = readsCnn;
-      if (this.lastSettings) await this.applyCanonical(this.lastSettings);
-    }
-    this.snapshot(true);
-    return r;
+  async setModel(doc: unknown | null, options: ModelOptions = {}): Promise<ModelAnswer> {
+    this.artwork.reset();
+    return this.recognizers.setModel(doc, options);
   }
 
   /** The custom-expression model running now (takes record it; re-decoding uses it), or null. */
   get activeModel(): ActiveModel | null {
-    return this.model;
+    return this.recognizers.activeModel;
   }
 
   /** Hear every result the worker produces, rendered or not (recording takes); returns the unsubscribe. */
   addResultListener(listener: (r: FrameResult) => void): () => void {
-    this.resultListeners.add(listener);
-    return () => this.resultListeners.delete(listener);
+    return this.feed.addResultListener(listener);
   }
 
   /**
@@ -192,7 +115,7 @@ export class LiveSession implements SessionPort {
    */
   setPlayback(driver: PlaybackDriver | null) {
     this.playback = driver;
-    this.swapTracker = { label: null };
+    this.artwork.reset();
     this.rendered = null;
   }
 
@@ -211,57 +134,48 @@ export class LiveSession implements SessionPort {
   }
 
   setOverlayCanvas(canvas: HTMLCanvasElement | null) {
-    this.overlay = canvas?.getContext('2d') ?? null;
+    this.overlay.setCanvas(canvas);
   }
 
   setCharacters(characters: Character[]) {
     this.characters = characters;
     this.rendered = null;
-    this.swapTracker = { label: null };
+    this.artwork.reset();
   }
 
   get expressionBindings(): ExpressionBindings {
-    return this.bindings;
+    return this.artwork.bindings;
   }
 
   /** Which artwork each recognised expression shows on the cutout (applied when the label changes). */
   setExpressionBindings(bindings: ExpressionBindings) {
-    this.bindings = bindings;
-    this.swapTracker = { label: null };
+    this.artwork.setBindings(bindings);
   }
 
   /** Switch input. The previous source is stopped; timestamps keep increasing across sources. */
   setSource(source: FrameSource | null) {
-    this.source?.stop();
-    this.tracker.clearPending();
-    this.source = source;
-    this.latest = null;
-    this.lastFaceMs = -Infinity;
-    this.tracker.newSource();
-    source?.start((image, ts) => {
-      this.tracker.offer(image, ts, this.mode);
-    });
+    this.feed.setSource(source);
     this.snapshot(true);
   }
 
   get currentSource() {
-    return this.source;
+    return this.feed.source;
   }
 
   get latestResult() {
-    return this.latest;
+    return this.feed.latest;
   }
 
   private loop(nowMs: number) {
     this.raf = requestAnimationFrame(this.loop);
     if (this.playback) this.renderPlayback(nowMs);
-    const r = this.latest;
+    const r = this.feed.latest;
     if (r && r !== this.rendered) {
       this.rendered = r;
       const live = this.playback === null;
       // The worker decided the expression (a custom set's label, the canonical network's seven
       // poses, or neutral: the automatic rig has the artwork). A playing take owns the characters.
-      if (live) this.applyExpression(r.expression.label, showsCanonicalArtwork(r.expression));
+      if (live) this.artwork.show(this.characters, r.expression.label, showsCanonicalArtwork(r.expression));
       if (live && r.rig && this.mode === 'full') {
         for (const c of this.characters) {
           const t0 = performance.now();
@@ -270,66 +184,29 @@ export class LiveSession implements SessionPort {
         }
       }
       // Landmarks-only is the benchmark's baseline: nothing drawn beyond the video itself.
-      if (this.overlay && this.mode === 'full') {
-        const t0 = performance.now();
-        const cv = this.overlay.canvas;
-        if (cv.width !== r.sourceWidthPx || cv.height !== r.sourceHeightPx) {
-          cv.width = r.sourceWidthPx;
-          cv.height = r.sourceHeightPx;
-        }
-        drawOverlay(this.overlay, r, this.meshEdges, this.overlayOptions);
-        this.stats.record('overlay', performance.now() - t0);
-      }
+      if (this.mode === 'full') this.overlay.draw(r, this.stats);
       this.onFrame(r);
       for (const l of this.frameListeners) l(r);
     }
-    if (nowMs - this.lastSnapshotMs > 250) this.snapshot(false);
+    if (nowMs - this.lastSnapshotMs > SNAPSHOT_MS) this.snapshot(false);
   }
 
   private renderPlayback(nowMs: number) {
     const f = this.playback!.frame(nowMs);
     if (!f) return;
-    this.applyExpression(f.label, f.canonical);
+    this.artwork.show(this.characters, f.label, f.canonical);
     for (const c of this.characters) c.render(f.rig);
-  }
-
-  /** Swap the cutout's artwork when the smoothed expression label changes (seed 000 [0094]). */
-  private applyExpression(label: string, canonical = false) {
-    const cutout = this.characters.find((c): c is CutoutCharacter => c.kind === 'cutout');
-    if (!cutout) return;
-    // The tracker key keeps the two sources apart, so switching between them re-applies.
-    const key = canonical ? `canonical:${label}` : label;
-    if (this.swapTracker.label === key) return;
-    this.swapTracker = { label: key };
-    const swaps = canonical ? canonicalSwaps(label, cutout.slots) : swapsForLabel(label, this.bindings, cutout.slots);
-    if (swaps) for (const slot of SWAP_SLOTS) cutout.setSwap(slot, swaps[slot]);
   }
 
   private snapshot(force: boolean) {
     const now = performance.now();
-    if (!force && now - this.lastSnapshotMs < 250) return;
+    if (!force && now - this.lastSnapshotMs < SNAPSHOT_MS) return;
     this.lastSnapshotMs = now;
-    this.onSnapshot({
-      tracker: this.tracker.status,
-      sourceLabel: this.source?.label ?? null,
-      faceCount: this.latest?.faceCount ?? 0,
-      msSinceFace: now - this.lastFaceMs,
-      framesProcessed: this.framesProcessed,
-      droppedFrames: this.tracker.droppedFrames,
-      fps: this.stats.fps(),
-      stages: this.stats.summary(),
-      firstFrameMs: this.firstFrameMs,
-      canonical: this.canonicalError ? { ok: false, message: this.canonicalError } : this.tracker.canonicalStatus,
-      canonicalPaused: this.tracker.canonicalPaused,
-      canonicalNote: this.canonicalNote,
-      canonicalModel: this.tracker.canonicalModelId,
-      frameError: this.lastFrameError && now - this.lastFrameError.atMs < 2000 ? this.lastFrameError.message : null,
-    });
+    this.onSnapshot(sessionSnapshot(this.feed, this.recognizers, now));
   }
 
   dispose() {
     cancelAnimationFrame(this.raf);
-    this.source?.stop();
-    this.tracker.dispose();
+    this.feed.dispose();
   }
 }

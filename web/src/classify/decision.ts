@@ -30,6 +30,14 @@ export const DEFAULT_DECISION_SETTINGS: DecisionSettings = {
 };
 
 /**
+ * A set of canonical expressions only (what "Teach Mimic your face" makes) is a calibration set:
+ * it runs blended with the network, live and when a take is re-decoded.
+ */
+export function blendsWithCanonical(labels: readonly string[]): boolean {
+  return labels.length > 0 && labels.every((l) => canonicalName(l) !== null);
+}
+
+/**
  * Where the label came from: the custom set alone, the set blended with the network, the network
  * alone, or nothing (no face, or no recogniser has answered yet: neutral, the automatic rig's artwork).
  */
@@ -40,8 +48,11 @@ export interface Expression {
   readonly source: ExpressionSource;
   /** The order of `posterior`: the set's labels (custom, blend), CANONICAL_LABELS (canonical), none. */
   readonly labels: readonly string[];
-  /** The posterior the label was decided from (blended for 'blend'), or null for 'none'. */
-  readonly posterior: Float64Array | null;
+  /**
+   * The posterior the label was decided from (blended for 'blend'), or null for 'none'. The
+   * recogniser's own buffer, not a copy: every reader only reads it, and each step makes a new one.
+   */
+  readonly posterior: ArrayLike<number> | null;
   /** No recogniser decided this frame (a face, but the set had no input yet): the last answer holds. */
   readonly held: boolean;
 }
@@ -127,13 +138,13 @@ export function decideExpression(state: DecisionState, input: DecisionInput, set
       const b = blendWithCanonical(rc.labels, rc.posterior, cn.labels, cn.posterior, settings.canonicalWeight, settings.blendThreshold);
       return next({ label: b.label, source: 'blend', labels: rc.labels, posterior: b.posterior, held: false });
     }
-    return next({ label: rc.label, source: 'custom', labels: rc.labels, posterior: Float64Array.from(rc.posterior), held: false });
+    return next({ label: rc.label, source: 'custom', labels: rc.labels, posterior: rc.posterior, held: false });
   }
   const last = state.last;
   if (last && (last.source === 'custom' || last.source === 'blend')) return next(last.held ? last : { ...last, held: true });
   if (cn) {
     const label = cn.label === state.restCanonicalLabel ? 'neutral' : cn.label;
-    return next({ label, source: 'canonical', labels: cn.labels, posterior: Float64Array.from(cn.posterior), held: false });
+    return next({ label, source: 'canonical', labels: cn.labels, posterior: cn.posterior, held: false });
   }
   return next(NO_EXPRESSION);
 }
