@@ -28,8 +28,9 @@ const suites = [
   ['typecheck (tsc)', 'npx', ['tsc', '-p', 'web/tsconfig.json', '--noEmit']],
   // Playwright only strips the specs' types: check them too.
   ['typecheck e2e (tsc)', 'npx', ['tsc', '-p', 'e2e']],
-  // The TS client types must match the server's OpenAPI schema (Python is the source of truth).
-  ['api contract (openapi → TS)', 'node', ['scripts/gen-api.mjs', '--check']],
+  // The TS client types, the take's TS types and the formats' JSON Schemas must match the Python
+  // models they are generated from (Python is the source of truth).
+  ['generated api + format types (Python → TS)', 'node', ['scripts/gen-api.mjs', '--check']],
   ['unit (vitest)', 'npx', ['vitest', 'run', '--config', 'web/vite.config.ts']],
   ['python (pytest)', PYTHON, ['-m', 'pytest', '-q']],
 ];

@@ -723,3 +723,32 @@ def test_a_region_only_held_out_frames_carry_is_not_selected_by_their_fold(monke
         return fold0(recs)
 
     assert not np.array_equal(fold0_selected_on_all_frames(leaky), fold0_selected_on_all_frames(plain))
+
+
+def test_written_models_are_what_the_model_document_describes(model5, appearance_model):
+    # The pydantic document (recognition/classify/model_document.py) is the format's one description:
+    # what model_to_json writes must be an instance of it, with and without an input transform,
+    # and dumping the document gives the same JSON back (nothing dropped or renamed).
+    from recognition.classify.model_document import ExpressionModelDocument
+
+    for model in (model5, appearance_model):
+        data = json.loads(json.dumps(model_to_json(model)))
+        doc = ExpressionModelDocument.model_validate(data)
+        assert json.dumps(doc.model_dump(mode="json"), sort_keys=True) == json.dumps(data, sort_keys=True)
+
+
+@pytest.mark.parametrize(
+    "path,value",
+    [(("labels",), ["neutral"]), (("hmm", "temperature"), 0.0), (("beta",), 1.0), (("featureCount",), 0), (("version",), 2)],
+)
+def test_the_model_document_refuses_what_the_loader_refuses(path, value):
+    # Faults a schema can say are refused by the schema too, so the published JSON Schema
+    # (docs/formats/expression-model.v1.schema.json) tells a tool's author the same rules.
+    from pydantic import ValidationError
+
+    from recognition.classify.model_document import ExpressionModelDocument
+
+    with pytest.raises(ModelFormatError):
+        model_from_json(_mutate(path, value))
+    with pytest.raises(ValidationError):
+        ExpressionModelDocument.model_validate(_mutate(path, value))

@@ -1,26 +1,7 @@
 """The trained expression model and its versioned JSON form (read by web/src/classify/model.ts).
 
-JSON layout, version 1 (all arrays plain JSON numbers):
-
-    {
-      "format": "mimic.expression-model", "version": 1,
-      "labels": ["neutral", "smile", ...],          # index 0 is always the neutral state
-      "featureSchema": <string or number from the feature extractor>,
-      "featureCount": d,
-      "standardisation": {"mean": [d], "std": [d]}, # z = (x − mean) / std, std > 0
-      "ensembles": {"<label>": {"svms": [{"w": [d], "b": b}, ...], "weights": [tN]}, ...},
-      "hmm": {"params": {"neutralStay", "neutralLeave", "expressionStay", "expressionSwitch"},
-              "thresholds": {"<non-neutral label>": p, ...}, "temperature": τ},
-      "beta": β,
-      "trainedWith": {"seed", "t", ...},             # provenance only; inference ignores it
-      "inputTransform": {                            # optional (absent: the SVMs act on z itself)
-        "selectedIndices": [d_sel],                  # optional: ascending indices into the raw
-                                                     # d-vector (seed 000 [0047]-[0051] region
-                                                     # selection); absent = all d features
-        "projection": {"mean": [d_sel],              # optional PCA ([0060]) after standardising:
-                       "components": [[d_sel] × k]}  # p = components · (z − mean)
-      }
-    }
+The file's shape is ``model_document.ExpressionModelDocument`` (its one description; the JSON
+Schema and the TypeScript type are generated from it). Labels[0] is always the neutral state.
 
 With an ``inputTransform`` a frame x (d = featureCount values, all checked finite) goes
 x → x[selectedIndices] (d_sel) → z = (· − mean) / std (standardisation has d_sel entries) →
@@ -41,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from .hmm import HmmConfig, TransitionParams, transition_matrix
+from .model_document import MODEL_FORMAT, MODEL_VERSION
 
 __all__ = [
     "MODEL_FORMAT",
@@ -51,9 +33,6 @@ __all__ = [
     "model_to_json",
     "model_from_json",
 ]
-
-MODEL_FORMAT = "mimic.expression-model"
-MODEL_VERSION = 1
 
 
 class ModelFormatError(ValueError):

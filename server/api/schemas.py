@@ -11,7 +11,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from recognition.classify.model import MODEL_FORMAT, MODEL_VERSION
+from recognition.classify.model_document import ExpressionModelDocument
 from recognition.features.schema import BLOCK_NAMES
 from server.api.common import Input, Name, Wire
 
@@ -133,97 +133,6 @@ class RecordingPublic(Wire):
 
 
 # --- models ---------------------------------------------------------------------------------------
-
-
-class _Doc(BaseModel):
-    # The model JSON is recognition's format, already camelCase; keep its names verbatim.
-    model_config = ConfigDict(extra="forbid")
-
-
-class SvmDocument(_Doc):
-    """One linear SVM acting on standardised features."""
-
-    w: list[float]
-    b: float
-
-
-class EnsembleDocument(_Doc):
-    """One expression's ensemble: its SVMs and their initial weights."""
-
-    svms: list[SvmDocument]
-    weights: list[float]
-
-
-class StandardisationDocument(_Doc):
-    """z = (x - mean) / std."""
-
-    mean: list[float]
-    std: list[float]
-
-
-class HmmParamsDocument(_Doc):
-    """The four free transition weights."""
-
-    neutralStay: float
-    neutralLeave: float
-    expressionStay: float
-    expressionSwitch: float
-
-
-class HmmDocument(_Doc):
-    """Smoothing settings."""
-
-    params: HmmParamsDocument
-    thresholds: dict[str, float]
-    temperature: float
-
-
-class ProjectionDocument(_Doc):
-    """PCA fitted at training time: p = components · (z − mean), k rows of d_sel values."""
-
-    mean: list[float]
-    components: list[list[float]]
-
-
-class InputTransformDocument(_Doc):
-    """Region selection and PCA in front of the SVMs (recognition.classify.model)."""
-
-    # exclude_if: an absent field stays absent when a document is dumped (export/import round trips).
-    selectedIndices: list[int] | None = Field(
-        default=None,
-        exclude_if=lambda v: v is None,
-        description="Ascending indices into the raw feature vector that are kept (the selected hog/lbp "
-        "regions plus every geometric value); absent means all featureCount values.",
-    )
-    projection: ProjectionDocument | None = Field(
-        default=None,
-        exclude_if=lambda v: v is None,
-        description="Applied to the standardised selected values; the SVMs act on its k outputs.",
-    )
-
-
-class ExpressionModelDocument(_Doc):
-    """A trained model exactly as recognition.classify.model.model_to_json writes it (version 1)."""
-
-    model_config = ConfigDict(extra="allow")  # later minor additions must survive a round trip
-
-    format: Literal[MODEL_FORMAT]  # type: ignore[valid-type]
-    version: Literal[MODEL_VERSION]  # type: ignore[valid-type]
-    labels: list[str]
-    featureSchema: str | int | float
-    featureCount: int
-    standardisation: StandardisationDocument
-    ensembles: dict[str, EnsembleDocument]
-    hmm: HmmDocument
-    beta: float
-    trainedWith: dict[str, Any] = Field(default_factory=dict)
-    inputTransform: InputTransformDocument | None = Field(
-        default=None,
-        exclude_if=lambda v: v is None,
-        description="Optional. When present, a frame's featureCount values are cut to selectedIndices, "
-        "standardised (standardisation then has that many entries) and projected; the SVM weights have one "
-        "entry per projected value. Absent: the SVMs act on the standardised features (original version 1).",
-    )
 
 
 class ModelMetadata(Wire):

@@ -8,30 +8,31 @@ checked by both test suites). web/src/takes/format.ts documents every field.
 JavaScript's number formatting), so a take exported by either side and imported by the other
 exports back byte for byte.
 
-Modules: ``limits`` (constants, the error), ``scanner`` (strict JSON and where it breaks), ``validate``
+Modules: ``schema`` (the pydantic models: the format's one description), ``limits`` (constants, the
+error), ``problems`` (a schema violation worded for the user), ``scanner`` (strict JSON and where it breaks), ``validate``
 (the rules), ``writer`` (the canonical text), ``vectors`` (the shared test vectors and the command line).
 """
 
 from .limits import (  # noqa: F401
     BLENDSHAPE_COUNT,
     CANONICAL_LABELS,
-    CHARACTER_KINDS,
-    FRAME_KEYS,
     LANDMARK_VALUES,
     MATRIX_VALUES,
     MAX_FRAMES,
     MAX_LABELS,
     MAX_NAME_CHARS,
     MAX_SEGMENTS,
-    RIG_BOOLEANS,
-    RIG_KEYS,
-    SOURCE_KINDS,
     TAKE_FEATURE_BLOCKS,
     TAKE_FORMAT,
-    TAKE_KEYS,
     TAKE_SCHEMA_VERSION,
-    TRACK_ORIGINS,
     TakeFormatError,
+)
+from .schema import (  # noqa: F401
+    FRAME_KEYS,
+    RIG_BOOLEANS,
+    RIG_KEYS,
+    TAKE_KEYS,
+    Take,
 )
 from .scanner import (  # noqa: F401
     json_problem,

@@ -15,24 +15,6 @@ MAX_FRAMES = 216_000  # two hours at 30 fps
 MAX_NAME_CHARS = 200
 MAX_LABELS = 64
 MAX_SEGMENTS = MAX_FRAMES
-TRACK_ORIGINS = ("live", "edited", "redecoded")
-SOURCE_KINDS = ("camera", "file")
-CHARACTER_KINDS = ("cutout", "mesh")
-RIG_BOOLEANS = ("faceFound", "autoBlink", "mirrored")
-RIG_KEYS = (
-    "faceFound", "headOffsetX", "headOffsetY", "headScale", "headRollRad", "headYawRad", "headPitchRad",
-    "eyeOpenScreenLeft", "eyeOpenScreenRight", "autoBlink", "gazeX", "gazeY", "jawOpen", "mouthSmile",
-    "mouthFrown", "mouthPucker", "mouthFunnel", "mouthStretch", "mouthShiftX", "browRaiseScreenLeft",
-    "browRaiseScreenRight", "sourceAspect", "mirrored",
-)  # fmt: skip
-FRAME_KEYS = (
-    "tMs", "face", "landmarks", "blendshapes", "rigBlendshapes", "matrix", "headPose", "rig", "features",
-    "posterior", "label", "canonical",
-)  # fmt: skip
-TAKE_KEYS = (
-    "format", "schemaVersion", "id", "name", "createdAt", "source", "fps", "durationMs", "character",
-    "recognizer", "frames", "track", "video",
-)  # fmt: skip
 
 
 class TakeFormatError(ValueError):

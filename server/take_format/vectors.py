@@ -10,6 +10,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from pydantic import TypeAdapter, ValidationError
+
 from recognition.features.schema import block_size
 
 from .limits import (
@@ -18,13 +20,12 @@ from .limits import (
     MAX_FRAMES,
     MAX_LABELS,
     MAX_NAME_CHARS,
-    RIG_BOOLEANS,
-    RIG_KEYS,
     TAKE_FEATURE_BLOCKS,
     TAKE_FORMAT,
     TAKE_SCHEMA_VERSION,
     TakeFormatError,
 )
+from .schema import RIG_BOOLEANS, RIG_KEYS, Take
 from .validate import parse_take, validate_take
 from .writer import serialize_take
 
@@ -55,7 +56,8 @@ def _vector_frame(i: int, labels: list[str]) -> dict[str, Any]:
         "features": {name: [wave(k, 2) for k in range(block_size(name))] for name in TAKE_FEATURE_BLOCKS} if face else None,
         "posterior": posterior if face else None,
         "label": ("neutral" if i < 2 else "wink") if face else None,
-        "canonical": {"label": "joy", "probabilities": [0.1, 0, 0, 0, 0.9, 0, 0]} if face else None,
+        # frame 0: a take recorded before the smoothed posterior was kept
+        "canonical": ({"label": "joy", "probabilities": [0.1, 0, 0, 0, 0.9, 0, 0]} | ({"posterior": [0.2, 0, 0, 0, 0.8, 0, 0]} if i else {})) if face else None,
     }
 
 
@@ -117,6 +119,7 @@ INVALID_VARIANTS: list[dict[str, Any]] = [
     {"name": "posterior of wrong length", "set": [["frames", 0, "posterior"], [1]], "error": "frame 0: posterior has 1 values; expected 3"},
     {"name": "label not the recognizer's", "set": [["frames", 0, "label"], "smile"], "error": "frame 0: label \"smile\" is not one of the recognizer's labels"},
     {"name": "canonical of 6", "set": [["frames", 0, "canonical", "probabilities"], [0] * 6], "error": "frame 0: canonical.probabilities has 6 values; expected 7"},
+    {"name": "canonical posterior of 6", "set": [["frames", 1, "canonical", "posterior"], [0] * 6], "error": "frame 1: canonical.posterior has 6 values; expected 7"},
     {"name": "no frames", "set": [["frames"], []], "error": "the take has no frames"},
     {"name": "duration before last frame", "set": [["durationMs"], 100], "error": "durationMs is 100 but the last frame is at 100.001 ms"},
     {"name": "track does not reach the end", "set": [["track", "segments", 1, "endMs"], 120], "error": "track ends at 120 ms but the take lasts 133.334 ms"},
@@ -129,7 +132,43 @@ INVALID_VARIANTS: list[dict[str, Any]] = [
     {"name": "fps zero", "set": [["fps"], 0], "error": "fps is 0; it must be above 0"},
     {"name": "bad source kind", "set": [["source", "kind"], "tv"], "error": "source.kind must be one of camera, file"},
     {"name": "video that is not a video", "set": [["video"], {"mime": "image/png", "sizeBytes": 10}], "error": "video.mime must be a video type"},
+    {"name": "width not whole", "set": [["source", "widthPx"], 3.5], "error": "source.widthPx must be a whole number, not 3.5"},
+    {"name": "negative height", "set": [["source", "heightPx"], -1], "error": "source.heightPx must be at least 0, not -1"},
+    {"name": "name too long", "set": [["name"], "x" * 201], "error": "name is 201 characters long; at most 200"},
+    {"name": "blank name", "set": [["name"], "   "], "error": "name is empty"},
+    {"name": "face as a string", "set": [["frames", 2, "face"], "yes"], "error": "frame 2: face must be true or false, not a string"},
+    {"name": "segment label a number", "set": [["track", "segments", 1, "label"], 5], "error": "track segment 1.label must be a string, not a number"},
+    {"name": "recognizer label twice", "set": [["recognizer", "labels"], ["neutral", "wink", "wink"]], "error": 'recognizer.labels names "wink" twice'},
+    {"name": "feature block null", "set": [["frames", 0, "features", "eq5"], None], "error": "frame 0: features.eq5 must be a list of numbers, not null"},
+    {"name": "head pose not an object", "set": [["frames", 1, "headPose"], [1, 2]], "error": "frame 1: headPose must be an object, not a list"},
 ]
+
+
+# What refuses each variant: "json" (not JSON at all), "rule" (valid against the schema — times,
+# coverage, labels that belong: what validate.py checks by hand), else "schema" (the JSON Schema in
+# docs/formats/ refuses it too; both test suites check that split).
+JSON_VARIANTS = frozenset({"truncated in the frames", "truncated in the name", "empty file", "not JSON at all", "NaN literal"})
+RULE_VARIANTS = frozenset({
+    "tMs goes back", "tMs repeats", "first frame not at 0", "face false with landmarks", "posterior of wrong length",
+    "label not the recognizer's", "duration before last frame", "track does not reach the end", "track does not start at 0",
+    "segments overlap", "gap in the track", "segment label not in track.labels", "recognizer label twice",
+})  # fmt: skip
+
+
+def refused_by(name: str) -> str:
+    return "json" if name in JSON_VARIANTS else "rule" if name in RULE_VARIANTS else "schema"
+
+
+def _check_split(variant: dict[str, Any], text: str) -> None:
+    """A "schema" variant fails the pydantic models alone; a "rule" variant passes them."""
+    if variant["by"] == "json":
+        return
+    try:
+        TypeAdapter(Take).validate_python(json.loads(text))
+    except ValidationError:
+        assert variant["by"] == "schema", f"variant {variant['name']!r} is refused by the schema, not only by a rule"
+    else:
+        assert variant["by"] == "rule", f"variant {variant['name']!r} passes the schema"
 
 
 def apply_variant(valid: dict[str, Any], text: str, variant: dict[str, Any]) -> str:
@@ -162,7 +201,9 @@ def build_vectors() -> dict[str, Any]:
     for v in INVALID_VARIANTS:
         if v["error"] is None:  # a cut-off file: the message names its length in bytes
             v = {**v, "error": f"not JSON (the file is cut off at byte {len(apply_variant(take, text, v).encode())}?)"}
+        v = {**v, "by": refused_by(v["name"])}
         variants.append(v)
+        _check_split(v, apply_variant(take, text, v))
         try:
             parse_take(apply_variant(take, text, v))
         except TakeFormatError as exc:
@@ -174,7 +215,7 @@ def build_vectors() -> dict[str, Any]:
         "version": VECTORS_VERSION,
         "generator": VECTORS_GENERATOR,
         "limits": {"maxFrames": MAX_FRAMES, "maxNameChars": MAX_NAME_CHARS, "maxLabels": MAX_LABELS},
-        "take": take,
+        "take": json.loads(text),  # as JavaScript reads it back (whole numbers without ".0")
         "serialized": text,
         "invalid": variants,
     }

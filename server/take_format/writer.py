@@ -7,7 +7,7 @@ import json
 import re
 from typing import Any
 
-from .limits import TAKE_KEYS
+from .schema import TAKE_KEYS
 
 
 def js_number(x: float | int) -> str:

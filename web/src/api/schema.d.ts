@@ -816,15 +816,24 @@ export interface components {
          * @description A trained model exactly as recognition.classify.model.model_to_json writes it (version 1).
          */
         ExpressionModelDocument: {
-            /** Beta */
+            /**
+             * Beta
+             * @description Eq. 12 decay per conflicting frame.
+             */
             beta: number;
             /** Ensembles */
             ensembles: {
                 [key: string]: components["schemas"]["EnsembleDocument"];
             };
-            /** Featurecount */
+            /**
+             * Featurecount
+             * @description d: the raw feature vector's length.
+             */
             featureCount: number;
-            /** Featureschema */
+            /**
+             * Featureschema
+             * @description The feature extractor the model was trained on, e.g. "v1:eq5+mesh+blendshapes".
+             */
             featureSchema: string | number;
             /**
              * Format
@@ -834,7 +843,10 @@ export interface components {
             hmm: components["schemas"]["HmmDocument"];
             /** @description Optional. When present, a frame's featureCount values are cut to selectedIndices, standardised (standardisation then has that many entries) and projected; the SVM weights have one entry per projected value. Absent: the SVMs act on the standardised features (original version 1). */
             inputTransform?: components["schemas"]["InputTransformDocument"] | null;
-            /** Labels */
+            /**
+             * Labels
+             * @description Distinct; labels[0] is the neutral state.
+             */
             labels: string[];
             standardisation: components["schemas"]["StandardisationDocument"];
             /** Trainedwith */
@@ -1152,7 +1164,10 @@ export interface components {
             params: components["schemas"]["HmmParamsDocument"];
             /** Temperature */
             temperature: number;
-            /** Thresholds */
+            /**
+             * Thresholds
+             * @description One per non-neutral label.
+             */
             thresholds: {
                 [key: string]: number;
             };
@@ -1318,7 +1333,10 @@ export interface components {
         SvmDocument: {
             /** B */
             b: number;
-            /** W */
+            /**
+             * W
+             * @description One weight per SVM input (featureCount, or the transform's outputs).
+             */
             w: number[];
         };
         /**

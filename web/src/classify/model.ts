@@ -1,13 +1,9 @@
 /**
  * The trained expression model (written by `recognition/classify/model.py`) and its validating
- * loader. JSON layout, version 1:
- *   { format: 'mimic.expression-model', version: 1, labels: [neutral, ...], featureSchema,
- *     featureCount: d, standardisation: { mean: [d], std: [d] },
- *     ensembles: { [label]: { svms: [{ w: [d], b }], weights: [tN] } },
- *     hmm: { params: { neutralStay, neutralLeave, expressionStay, expressionSwitch },
- *            thresholds: { [non-neutral label]: p }, temperature },
- *     beta, trainedWith: { seed, t, ... },
- *     inputTransform?: { selectedIndices?: [d_sel], projection?: { mean: [d_sel], components: [[d_sel] × k] } } }
+ * loader. The file's shape is `ExpressionModelDocument` (api/schema.d.ts), generated from its one
+ * description, recognition/classify/model_document.py; this loader checks it again (a file may come
+ * from anywhere) together with what a schema cannot say (lengths that follow featureCount, one
+ * ensemble per label).
  * Labels[0] is always the neutral state. Weights are the trained (initial) ensemble weights and are
  * renormalised to unit sum on load, as in Python.
  *

@@ -3,6 +3,7 @@
  * the model gives live, a clear refusal for HoG/LBP models, progress and yields on the way.
  */
 import { describe, expect, it } from 'vitest';
+import { DEFAULT_DECISION_SETTINGS, INITIAL_DECISION_STATE, decideExpression } from '../classify/decision';
 import { loadRecognizer, recognitionStep } from '../inference/recognition';
 import { TakeBuilder } from './builder';
 import type { Take } from './format';
@@ -90,5 +91,53 @@ describe('redecodeTake', () => {
     const controller = new AbortController();
     controller.abort();
     await expect(redecodeTake(b.toTake(), jawModelDocument(), { sliceMs: 0, signal: controller.signal })).rejects.toThrow(/cancelled/);
+  });
+
+  describe('a calibration set (canonical labels only)', () => {
+    // "open" renamed "surprise": every label is a canonical one, so the set runs blended with the network.
+    const calibrationModel = () => ({ ...jawModelDocument(), labels: ['neutral', 'surprise'], ensembles: renamed(), hmm: { ...(jawModelDocument().hmm as object), thresholds: { surprise: 0.5 } } });
+    const renamed = () => {
+      const e = jawModelDocument().ensembles as Record<string, unknown>;
+      return { neutral: e.neutral, surprise: e.open };
+    };
+    // Half-open frames the set alone finds ambiguous; the network sees surprise on them.
+    const HALF = [0, 0.45, 0.45, 0.9, 0.9, 0.9, 0.45, 0.45, 0, 0];
+    const NETWORK = ['neutral', 'surprise', 'surprise', 'surprise', 'surprise', null, 'surprise', 'surprise', 'neutral', 'neutral'];
+
+    /** Recorded as the live worker decides it: the set's step, blended with the network's answer. */
+    function recordLive(): { take: Take; labels: string[]; posteriors: (number[] | null)[] } {
+      let r = loadRecognizer(calibrationModel());
+      let state = INITIAL_DECISION_STATE;
+      const settings = { ...DEFAULT_DECISION_SETTINGS, blendCanonical: true };
+      const labels: string[] = [];
+      const posteriors: (number[] | null)[] = [];
+      const b = new TakeBuilder({ name: 'calibration', source: { kind: 'file', label: 'x' }, character: { kind: 'cutout', id: 'fox' }, recognizer: null });
+      HALF.forEach((jaw, i) => {
+        const frame = fakeFrame(i * 40, { face: i !== NO_FACE, jawOpen: jaw, features: true, canonicalLabel: NETWORK[i] });
+        let rec;
+        [r, rec] = recognitionStep(r, frame.features?.ok ? frame.features.blocks : null);
+        let e;
+        [state, e] = decideExpression(state, { face: frame.faceCount > 0, recognition: rec, canonical: frame.canonical }, settings);
+        b.push({ ...frame, recognition: rec, expression: e });
+        labels.push(e.label);
+        posteriors.push(e.posterior ? Array.from(e.posterior) : null);
+      });
+      return { take: b.toTake(), labels, posteriors };
+    }
+
+    it('is re-decoded blended with the network, as it ran live', async () => {
+      const live = recordLive();
+      const res = await redecodeTake(live.take, calibrationModel());
+      expect(res.blendedFrames).toBe(HALF.length - 1);
+      res.frameLabels.forEach((l, i) => expect(l, `frame ${i}`).toBe(i === NO_FACE ? null : live.labels[i]));
+      res.posteriors.forEach((p, i) => p?.forEach((v, k) => expect(v).toBeCloseTo(live.posteriors[i]![k], 4)));
+      // The blend is not a no-op: alone, the set puts less weight on surprise where the network saw it.
+      const withoutNetwork = { ...live.take, frames: live.take.frames.map((f) => ({ ...f, canonical: f.canonical && { label: f.canonical.label, probabilities: f.canonical.probabilities } })) };
+      const setAlone = await redecodeTake(withoutNetwork, calibrationModel());
+      expect(setAlone.blendedFrames).toBe(0);
+      // The half-open frames: surprise blended (as the performer saw it live), neutral by the set alone.
+      expect([1, 2, 6, 7].map((i) => res.frameLabels[i])).toEqual(['surprise', 'surprise', 'surprise', 'surprise']);
+      expect([1, 2, 6, 7].map((i) => setAlone.frameLabels[i])).toEqual(['neutral', 'neutral', 'neutral', 'neutral']);
+    });
   });
 });

@@ -8,13 +8,15 @@
  * features module. Appearance blocks (HoG / LBP) are not kept in takes, so a model that reads them
  * cannot be re-decoded without the video. Each frame's label is the expression decision's
  * (classify/decision.ts), as while recording: a face the model cannot decide holds the last label.
- * A calibration set is re-decoded alone, without the blend with the canonical network (a take keeps
- * the network's probabilities of the frames it ran on, not the smoothed posterior the blend read).
+ * A calibration set is re-decoded blended with the canonical network, as it ran live, from the
+ * network's smoothed posterior the take kept on each frame (takes recorded before it was kept have
+ * none: their frames are decoded by the set alone; `blendedFrames` says how many were blended).
  * Works in chunks, yielding to the event loop every ~30 ms.
  */
 import { extractFeatures, normalizeFace, type BlockName, type FeatureBlocks, type NormalizedPoint } from '../features';
 import { loadRecognizer, recognitionStep, type LoadedRecognizer } from '../inference/recognition';
-import { DEFAULT_DECISION_SETTINGS, INITIAL_DECISION_STATE, decideExpression } from '../classify/decision';
+import { CANONICAL_LABELS } from '../classify/canonicalLabels';
+import { DEFAULT_DECISION_SETTINGS, INITIAL_DECISION_STATE, blendsWithCanonical, decideExpression, type RecogniserAnswer } from '../classify/decision';
 import type { ExpressionTrack, Take, TakeFrame } from './format';
 import { roundTake } from './builder';
 import { trackFromLabels } from './track';
@@ -52,10 +54,18 @@ export interface RedecodeResult {
   readonly recomputedFrames: number;
   /** Frames with a face but neither stored features nor what is needed to compute them. */
   readonly skippedFrames: number;
+  /** Frames decided by a calibration set blended with the network's kept posterior (0 for other sets). */
+  readonly blendedFrames: number;
 }
 
 const NEUTRAL = 'neutral';
 const GEOMETRY_BLOCKS: readonly BlockName[] = ['eq5', 'mesh', 'blendshapes'];
+
+/** The network's answer as the decision read it live, when the take kept its smoothed posterior. */
+function canonicalAnswer(frame: TakeFrame): RecogniserAnswer | null {
+  const c = frame.canonical;
+  return c?.posterior ? { labels: CANONICAL_LABELS, posterior: c.posterior, label: c.label } : null;
+}
 
 const macrotask = () => new Promise<void>((resolve) => setTimeout(resolve, 0));
 
@@ -80,10 +90,11 @@ export function recognizerForTakes(modelDocument: unknown): LoadedRecognizer {
 /** The blocks the model reads for one frame: stored, recomputed from landmarks, or null. */
 function frameBlocks(frame: TakeFrame, blocks: readonly BlockName[], widthPx: number, heightPx: number): { blocks: FeatureBlocks; recomputed: boolean } | null {
   if (!frame.face) return null;
-  const stored = frame.features;
+  // A take keeps geometric blocks only; an appearance block reads as absent (and was refused above).
+  const stored: Readonly<Partial<Record<BlockName, readonly number[]>>> | null = frame.features;
   if (stored && blocks.every((b) => stored[b] !== undefined)) {
     const out: Record<string, Float64Array> = {};
-    for (const b of blocks) out[b] = Float64Array.from(stored[b]);
+    for (const b of blocks) out[b] = Float64Array.from(stored[b]!);
     return { blocks: out as unknown as FeatureBlocks, recomputed: false };
   }
   if (!frame.landmarks || (blocks.includes('blendshapes') && !frame.blendshapes)) return null;
@@ -114,6 +125,8 @@ export async function redecodeTake(take: Take, modelDocument: unknown, options: 
   let skipped = 0;
   let decided = 0;
   let decision = INITIAL_DECISION_STATE;
+  let blended = 0;
+  const settings = { ...DEFAULT_DECISION_SETTINGS, blendCanonical: blendsWithCanonical(labels) };
   let sliceStart = performance.now();
   for (let i = 0; i < frames.length; i++) {
     const input = frameBlocks(frames[i], r.blocks, widthPx, heightPx);
@@ -127,8 +140,10 @@ export async function redecodeTake(take: Take, modelDocument: unknown, options: 
     }
     if (result) decided++;
     let e;
-    [decision, e] = decideExpression(decision, { face: frames[i].face, recognition: result, canonical: null }, DEFAULT_DECISION_SETTINGS);
-    const fromSet = e.source === 'custom' && e.posterior !== null;
+    const canonical = settings.blendCanonical ? canonicalAnswer(frames[i]) : null;
+    [decision, e] = decideExpression(decision, { face: frames[i].face, recognition: result, canonical }, settings);
+    if (e.source === 'blend' && !e.held) blended++;
+    const fromSet = (e.source === 'custom' || e.source === 'blend') && e.posterior !== null;
     posteriors.push(fromSet ? Array.from(e.posterior!, roundTake) : null);
     frameLabels.push(fromSet ? e.label : null);
     if (performance.now() - sliceStart > sliceMs) {
@@ -152,5 +167,5 @@ export async function redecodeTake(take: Take, modelDocument: unknown, options: 
     take.durationMs,
     { labels, origin: 'redecoded', modelId: options.modelId ?? null },
   );
-  return { track, posteriors, frameLabels, recomputedFrames: recomputed, skippedFrames: skipped };
+  return { track, posteriors, frameLabels, recomputedFrames: recomputed, skippedFrames: skipped, blendedFrames: blended };
 }

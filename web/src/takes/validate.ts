@@ -353,10 +353,11 @@ function features(v: unknown, where: string): TakeFrame['features'] {
 function canonical(v: unknown, where: string): TakeFrame['canonical'] {
   if (v === null || v === undefined) return null;
   const o = object(v, where);
-  return {
-    label: choice(o.label, `${where}.label`, CANONICAL_LABELS),
-    probabilities: numbers(o.probabilities, `${where}.probabilities`, CANONICAL_LABELS.length),
-  };
+  const label = choice(o.label, `${where}.label`, CANONICAL_LABELS);
+  const probabilities = numbers(o.probabilities, `${where}.probabilities`, CANONICAL_LABELS.length);
+  // Absent in takes recorded before the smoothed posterior was kept.
+  if (o.posterior === undefined) return { label, probabilities };
+  return { label, probabilities, posterior: numbers(o.posterior, `${where}.posterior`, CANONICAL_LABELS.length) };
 }
 
 /** Frame `i` checked and rebuilt in canonical key order; `labels` are the recognizer's (or null). */

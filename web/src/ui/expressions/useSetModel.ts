@@ -7,7 +7,7 @@
 import { useCallback, useEffect, useMemo, useState, type RefObject } from 'react';
 import { api, followJob, type ExpressionSet, type ModelDocument, type TrainingJob } from '../../api/client';
 import type { ExpressionBindings } from '../../characters/expressionBindings';
-import { canonicalName } from '../../classify/canonicalLabels';
+import { blendsWithCanonical } from '../../classify/decision';
 import { featureModeFor } from '../../expressions/recording';
 import type { ExpressionPrefs } from '../../expressions/storage';
 import { applyTuning, DEFAULT_TUNING, type ModelTuning } from '../../expressions/tuning';
@@ -67,8 +67,7 @@ export function useSetModel({ session, set, capturing, prefs, updatePrefs, bindi
 
   // Run the model, with the performer's tuning, in the live worker.
   const tunedDoc = useMemo(() => (model ? applyTuning(model.doc, tuning) : null), [model, tuning]);
-  // A set of canonical expressions only (what "Teach Mimic your face" makes) runs blended with the network.
-  const blendCanonical = !!model && model.doc.labels.every((l) => canonicalName(l) !== null);
+  const blendCanonical = !!model && blendsWithCanonical(model.doc.labels);
   useEffect(() => {
     plot.current?.clear();
     session.setModel(tunedDoc, { blendCanonical, setId: set?.id, modelId: model?.id, setName: set?.name }).then(

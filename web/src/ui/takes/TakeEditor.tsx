@@ -18,6 +18,7 @@ import { formatTime } from './timelineGeometry';
 import { ExportBar } from './ExportBar';
 import { labelColour } from '../probabilityHistory';
 import { CANONICAL_LABELS } from '../../classify/canonicalLabels';
+import { blendsWithCanonical } from '../../classify/decision';
 import { isTypingTarget } from '../keyboard';
 
 interface Props {
@@ -185,6 +186,12 @@ export function TakeEditor({ take, session, cutoutId, meshId, onClose, onSaved }
     try {
       const r = await redecodeTake(take, model.doc, { modelId: model.modelId, onProgress: (done: number, total: number) => setRedecoding(total ? done / total : 0), signal: ac.signal });
       setCandidate({ track: r.track, posteriors: r.posteriors, labels: r.track.labels });
+      if (blendsWithCanonical(r.track.labels) && r.blendedFrames === 0) {
+        setMessage({
+          text: 'This take does not keep the canonical network’s answers (it was recorded with the network off, or by an older Mimic): your calibration set re-decoded it alone, without the blend with the network you saw live.',
+          error: false,
+        });
+      }
     } catch (err) {
       if (!ac.signal.aborted) setMessage({ text: err instanceof Error ? err.message : String(err), error: true });
     } finally {
