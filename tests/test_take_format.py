@@ -97,3 +97,17 @@ def test_number_lists_match_the_one_at_a_time_formatter():
 def test_json_problems_are_found_like_the_browser_finds_them(text, problem):
     # The same cases as web/src/takes/validate.test.ts.
     assert json_problem(text) == problem
+
+
+def test_the_bench_command_times_a_long_take_it_can_read_back(capsys):
+    from server.take_format import main
+    from server.take_format.bench import long_take
+
+    take = long_take(40)
+    assert len(validate_take(take)["frames"]) == 40  # the benchmark's take is a valid take
+    assert main(["bench", "--frames", "40", "--repeat", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "take of 40 frames" in out and "parse_take" in out and "MB/s" in out
+    with pytest.raises(SystemExit):
+        main(["bench", "--frames", "0"])
+    assert "--frames and --repeat must be at least 1" in capsys.readouterr().err

@@ -233,7 +233,16 @@ def main(argv: list[str] | None = None) -> int:
     vec.add_argument("--check", action="store_true", help="only compare with the committed file")
     check = sub.add_parser("check", help="validate take files and say what is wrong")
     check.add_argument("files", nargs="+", type=Path)
+    bench = sub.add_parser("bench", help="time reading and writing a long take")
+    bench.add_argument("--frames", type=int, default=3000, help="frames in the take (default 3000: 100 s at 30 fps)")
+    bench.add_argument("--repeat", type=int, default=3, help="best of this many runs (default 3)")
     args = parser.parse_args(argv)
+    if args.command == "bench":
+        from .bench import main as bench_main
+
+        if args.frames < 1 or args.repeat < 1:
+            parser.error("--frames and --repeat must be at least 1")
+        return bench_main(args.frames, args.repeat)
     if args.command == "check":
         failed = 0
         for path in args.files:
