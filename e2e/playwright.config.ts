@@ -48,8 +48,9 @@ export default defineConfig({
   },
   projects: [
     // Puppeteering from the webcam: the cutout and mesh characters and the semantic face (seed 003)
-    // follow the training take (every expression once at full intensity, a 16 s loop).
-    { name: 'camera', testMatch: /(live|face-model)\.spec\.ts/, use: camera('train') },
+    // and the stylised characters follow the training take (every expression once at full
+    // intensity, a 16 s loop).
+    { name: 'camera', testMatch: /(live|characters|face-model)\.spec\.ts/, use: camera('train') },
     // A test take as the webcam (other intensities and speeds, blinks, talking; 41 s): canonical
     // expressions, custom expressions (clips uploaded, a take recorded, the performance
     // recognised) and takes (recorded, edited, exported, imported).

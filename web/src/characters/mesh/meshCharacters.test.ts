@@ -6,7 +6,8 @@ import { fitCameraDistance } from './meshStage';
 
 describe('MESH_CHARACTERS / createMeshCharacter', () => {
   it('lists each character once and creates it by id', () => {
-    expect(MESH_CHARACTERS.map((c) => c.id)).toEqual(['face-mesh', 'mochi', 'semantic-face']);
+    expect(MESH_CHARACTERS.map((c) => c.id)).toEqual(['face-mesh', 'mochi', 'semantic-face', 'pip', 'grumbold', 'fennick']);
+    expect(MESH_CHARACTERS.map((c) => c.displayName)).toEqual(['Face mesh', 'Mochi', 'Semantic face', 'Pip', 'Grumbold', 'Fennick']);
     for (const { id, displayName } of MESH_CHARACTERS) {
       const c = createMeshCharacter(id);
       expect(c.id).toBe(id);
@@ -16,7 +17,7 @@ describe('MESH_CHARACTERS / createMeshCharacter', () => {
   });
 
   it('throws for an unknown id, naming the known ones', () => {
-    expect(() => createMeshCharacter('nope')).toThrow(/Unknown mesh character "nope" \(known: face-mesh, mochi, semantic-face\)/);
+    expect(() => createMeshCharacter('nope')).toThrow(/Unknown mesh character "nope" \(known: face-mesh, mochi, semantic-face, pip, grumbold, fennick\)/);
   });
 });
 

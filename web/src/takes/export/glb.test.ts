@@ -5,7 +5,7 @@ import type { Mesh, NumberKeyframeTrack, QuaternionKeyframeTrack } from 'three';
 import { CANONICAL_TRIANGLE_COUNT, CANONICAL_VERTEX_COUNT, type CanonicalFaceMesh } from '../../characters/mesh/canonicalMesh';
 import { MOCHI_MORPH_TARGETS } from '../../characters/mesh/mochiGeometry';
 import { makeTestTake } from '../testTake';
-import { GLB_CUTOUT_MESSAGE, takeToGlb } from './glb';
+import { GLB_CUTOUT_MESSAGE, glbUnsupportedMessage, hasGlbWriter, takeToGlb } from './glb';
 
 function parse(buffer: ArrayBuffer): Promise<GLTF> {
   return new Promise((resolve, reject) => new GLTFLoader().parse(buffer, '', resolve, reject));
@@ -65,6 +65,10 @@ describe('takeToGlb: Mochi', () => {
 
   it('refuses cutouts and empty takes with a message', async () => {
     await expect(takeToGlb(makeTestTake({ frames: 5 }), 'fox')).rejects.toThrow(GLB_CUTOUT_MESSAGE);
+    // A mesh character without a GLB writer is told apart from a cutout, with what to do instead.
+    await expect(takeToGlb(makeTestTake({ frames: 5 }), 'pip')).rejects.toThrow(glbUnsupportedMessage('pip'));
+    expect(glbUnsupportedMessage('pip')).toMatch(/export it as WebM or PNG/);
+    expect(['mesh:mochi', 'mesh:face-mesh', 'mesh:pip', 'cutout:fox'].map(hasGlbWriter)).toEqual([true, true, false, false]);
     await expect(takeToGlb(makeTestTake({ frames: 0 }), 'mochi')).rejects.toThrow('this take has no frames: record something first');
   });
 });

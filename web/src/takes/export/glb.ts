@@ -11,6 +11,7 @@
  *   head rotation and position are part of the landmarks, so the node itself does not move.
  * Cutouts are 2D artwork: they get a clear error instead.
  */
+import { MESH_CHARACTERS } from '../../characters/mesh';
 import { MOCHI_ID } from '../../characters/mesh/mochiCharacter';
 import { FACE_MESH_ID } from '../../characters/mesh/faceMeshCharacter';
 import { applyMorphMapping, blinkFromEyeOpen, createMorphMapping } from '../../characters/mesh/blendshapeMorphs';
@@ -27,6 +28,13 @@ import { fitMotionBasis } from './motionBasis';
 export const GLB_CHARACTERS = [MOCHI_ID, FACE_MESH_ID] as const;
 
 export const GLB_CUTOUT_MESSAGE = 'GLB export is for mesh characters; choose Mochi or Face mesh (cutouts are 2D artwork: export them as WebM or PNG).';
+
+/** A mesh character whose GLB writer does not exist yet: what to do instead. */
+export const glbUnsupportedMessage = (characterId: string) =>
+  `GLB export is written for Mochi and Face mesh only; "${characterId}" has no GLB writer yet: export it as WebM or PNG, or choose Mochi or Face mesh.`;
+
+/** Whether `kind:id` (the export picker's value) has a GLB writer. */
+export const hasGlbWriter = (character: string) => (GLB_CHARACTERS as readonly string[]).some((id) => character === `mesh:${id}`);
 
 /** Motion shapes for the face mesh (more: closer to the live mesh, bigger file). */
 export const FACE_MESH_SHAPES = 24;
@@ -270,5 +278,5 @@ export async function takeToGlb(take: Take, characterId: string, options: GlbOpt
   if (take.frames.length === 0) throw new Error('this take has no frames: record something first');
   if (characterId === MOCHI_ID) return mochiGlb(take, pace);
   if (characterId === FACE_MESH_ID) return faceMeshGlb(take, options, pace);
-  throw new Error(GLB_CUTOUT_MESSAGE);
+  throw new Error(MESH_CHARACTERS.some((c) => c.id === characterId) ? glbUnsupportedMessage(characterId) : GLB_CUTOUT_MESSAGE);
 }

@@ -22,7 +22,7 @@ import type { ExpressionBindings } from '../../characters/expressionBindings';
 import type { Character } from '../../characters/types';
 
 export { ExportCancelled, type ExportHooks } from './chunks';
-export { GLB_CUTOUT_MESSAGE } from './glb';
+export { GLB_CHARACTERS, GLB_CUTOUT_MESSAGE, hasGlbWriter } from './glb';
 
 export const EXPORT_FORMATS = ['webm', 'png-zip', 'glb', 'csv', 'json'] as const;
 export type ExportFormat = (typeof EXPORT_FORMATS)[number];

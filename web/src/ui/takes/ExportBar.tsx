@@ -7,7 +7,7 @@ import { useEffect, useRef, useState } from 'react';
 import type { Take } from '../../takes/format';
 import { allCharacters, characterExists } from '../../takes/characters';
 import type { ExpressionBindings } from '../../characters/expressionBindings';
-import { exportTake, EXPORT_FORMATS, type ExportFormat } from '../../takes/export';
+import { exportTake, EXPORT_FORMATS, GLB_CHARACTERS, hasGlbWriter, type ExportFormat } from '../../takes/export';
 
 const FORMAT_LABELS: Record<ExportFormat, string> = {
   webm: 'WebM video',
@@ -39,9 +39,10 @@ export function ExportBar({ take, cutoutId, meshId, bindings }: Props) {
   const [error, setError] = useState<string | null>(null);
   const abort = useRef<AbortController | null>(null);
 
-  // GLB is for meshes: switching to it picks the mesh on screen.
+  // GLB is written for some meshes only: switching to it picks the mesh on screen if it has a writer, else Mochi.
   useEffect(() => {
-    if (format === 'glb' && character.startsWith('cutout:')) setCharacter(`mesh:${meshId}`);
+    if (format !== 'glb' || hasGlbWriter(character)) return;
+    setCharacter(hasGlbWriter(`mesh:${meshId}`) ? `mesh:${meshId}` : `mesh:${GLB_CHARACTERS[0]}`);
   }, [format, character, meshId]);
   // Leaving the take cancels a running export; a replaced result frees its file.
   useEffect(() => () => abort.current?.abort(), []);
@@ -84,7 +85,7 @@ export function ExportBar({ take, cutoutId, meshId, bindings }: Props) {
         <select value={character} onChange={(e) => setCharacter(e.target.value)} data-testid="export-character" aria-label="Character to render">
           {!characterExists(take.character) && <option value={`${take.character.kind}:${take.character.id}`}>{take.character.id} (missing)</option>}
           {characters
-            .filter((c) => format !== 'glb' || c.kind === 'mesh')
+            .filter((c) => format !== 'glb' || hasGlbWriter(`${c.kind}:${c.id}`))
             .map((c) => (
               <option key={`${c.kind}:${c.id}`} value={`${c.kind}:${c.id}`}>{c.displayName}</option>
             ))}

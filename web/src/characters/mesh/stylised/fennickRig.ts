@@ -1,0 +1,66 @@
+/**
+ * Fennick's rig: a fox with a long muzzle and tall ears. The ears act (perk up, flatten back),
+ * the muzzle opens from a jaw under the snout, and the snarl wrinkles the nose. Pure: no three.js.
+ */
+import { defineRig } from './rig';
+
+export const FENNICK_RIG = defineRig({
+  id: 'fennick',
+  displayName: 'Fennick',
+  controls: {
+    earsPerk: 'ears stand up and turn forward',
+    earsBack: 'ears fold back and out, flat to the head',
+    browUpL: 'left brow marking lifts',
+    browUpR: 'right brow marking lifts',
+    browFurrowL: 'left brow marking drops towards the nose',
+    browFurrowR: 'right brow marking drops towards the nose',
+    browsWorried: 'inner ends of both brow markings rise',
+    blinkL: 'left lids meet',
+    blinkR: 'right lids meet',
+    lidsWide: 'both eyes open wide',
+    squintL: 'left lower lid and cheek fur push up',
+    squintR: 'right lower lid and cheek fur push up',
+    muzzleOpen: 'lower jaw drops under the snout',
+    muzzleStretch: 'mouth line pulls back and wide, lower lip down',
+    snarl: 'upper lip lifts off the teeth, nose wrinkles up',
+    grinL: 'left end of the mouth line curls up',
+    grinR: 'right end of the mouth line curls up',
+    mouthDownL: 'left end of the mouth line droops',
+    mouthDownR: 'right end of the mouth line droops',
+    lipsTight: 'lips press thin',
+  },
+  mapping: {
+    earsPerk: { terms: [['browOuterUpLeft', 0.4], ['browOuterUpRight', 0.4], ['eyeWideLeft', 0.3], ['eyeWideRight', 0.3]], bias: -0.05 },
+    earsBack: { terms: [['browDownLeft', 0.4], ['browDownRight', 0.4], ['noseSneerLeft', 0.3], ['noseSneerRight', 0.3]], bias: -0.05 },
+    browUpL: [['browOuterUpLeft', 1], ['browInnerUp', 0.4]],
+    browUpR: [['browOuterUpRight', 1], ['browInnerUp', 0.4]],
+    browFurrowL: [['browDownLeft', 1]],
+    browFurrowR: [['browDownRight', 1]],
+    browsWorried: [['browInnerUp', 1], ['browDownLeft', -0.3], ['browDownRight', -0.3]],
+    blinkL: [['eyeBlinkLeft', 1]],
+    blinkR: [['eyeBlinkRight', 1]],
+    lidsWide: [['eyeWideLeft', 0.5], ['eyeWideRight', 0.5]],
+    squintL: [['eyeSquintLeft', 1], ['cheekSquintLeft', 0.5]],
+    squintR: [['eyeSquintRight', 1], ['cheekSquintRight', 0.5]],
+    muzzleOpen: [['jawOpen', 1]],
+    muzzleStretch: [['mouthStretchLeft', 0.5], ['mouthStretchRight', 0.5], ['mouthLowerDownLeft', 0.2], ['mouthLowerDownRight', 0.2]],
+    snarl: [['noseSneerLeft', 0.5], ['noseSneerRight', 0.5], ['mouthUpperUpLeft', 0.4], ['mouthUpperUpRight', 0.4]],
+    grinL: [['mouthSmileLeft', 1]],
+    grinR: [['mouthSmileRight', 1]],
+    mouthDownL: { terms: [['mouthFrownLeft', 1]], bias: -0.05 },
+    mouthDownR: { terms: [['mouthFrownRight', 1]], bias: -0.05 },
+    lipsTight: [['mouthPressLeft', 0.5], ['mouthPressRight', 0.5], ['mouthRollLower', 0.3], ['mouthRollUpper', 0.3]],
+  },
+  keyPoses: {
+    anger: { browFurrowL: 1, browFurrowR: 1, earsBack: 0.8, squintL: 0.4, squintR: 0.4, snarl: 0.6, lipsTight: 0.3 },
+    disgust: { snarl: 1, squintL: 0.6, squintR: 0.6, browFurrowL: 0.4, browFurrowR: 0.4, mouthDownL: 0.4, mouthDownR: 0.4, earsBack: 0.3 },
+    fear: { browsWorried: 1, browUpL: 0.5, browUpR: 0.5, lidsWide: 1, earsBack: 1, muzzleStretch: 1, muzzleOpen: 0.2 },
+    joy: { grinL: 1, grinR: 1, squintL: 0.5, squintR: 0.5, earsPerk: 0.6, muzzleOpen: 0.25 },
+    neutral: {},
+    sadness: { browsWorried: 1, mouthDownL: 1, mouthDownR: 1, earsBack: 0.5, blinkL: 0.3, blinkR: 0.3 },
+    surprise: { browUpL: 1, browUpR: 1, lidsWide: 1, earsPerk: 1, muzzleOpen: 0.7 },
+  },
+  roles: { jaw: 'muzzleOpen', blinkL: 'blinkL', blinkR: 'blinkR' },
+});
+
+export type FennickControl = (typeof FENNICK_RIG.controlNames)[number];

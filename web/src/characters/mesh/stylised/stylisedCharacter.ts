@@ -1,0 +1,167 @@
+/**
+ * The stylised mesh characters (Pip, Grumbold, Fennick): a StylisedFigure on a MeshStage, its rig
+ * controls driven from the RigFrame's blendshapes through the rig's geometric mapping, head pose
+ * on the head bone, gaze on the eyes. Without WebGL it shows the stage's message like Mochi.
+ */
+import type { Character, CharacterDebugState, MountOptions, RigFrame } from '../../types';
+import { blinkFromEyeOpen } from '../blendshapeMorphs';
+import { MeshStage, nextTask, round2 } from '../meshStage';
+import type { StylisedDesign } from './design';
+import { FENNICK_DESIGN } from './fennickDesign';
+import { GRUMBOLD_DESIGN } from './grumboldDesign';
+import { PIP_DESIGN } from './pipDesign';
+import { applyRigMapping, compileRigMapping, type CompiledRigMapping } from './rig';
+import { FIGURE_POSE, StylisedFigure, clampPose } from './stylisedFigure';
+import { headData, prepareHeadData, type StylisedHeadData } from './stylisedGeometry';
+
+/** Every stylised design, in menu order. */
+export const STYLISED_DESIGNS: readonly StylisedDesign[] = [PIP_DESIGN, GRUMBOLD_DESIGN, FENNICK_DESIGN];
+
+export const PIP_ID = PIP_DESIGN.rig.id;
+export const GRUMBOLD_ID = GRUMBOLD_DESIGN.rig.id;
+export const FENNICK_ID = FENNICK_DESIGN.rig.id;
+
+class StylisedCharacter implements Character {
+  readonly id: string;
+  readonly displayName: string;
+  readonly kind = 'mesh' as const;
+
+  /** Compiled once: the Mirror setting picks one per frame without recompiling. */
+  private readonly mirrored: CompiledRigMapping;
+  private readonly puppet: CompiledRigMapping;
+  private readonly controls: Float32Array;
+  private readonly jaw: number;
+  private readonly blinkL: number;
+  private readonly blinkR: number;
+  private stage: MeshStage | null = null;
+  private figure: StylisedFigure | null = null;
+  private setup: Promise<void> | null = null;
+  private faceFound = false;
+
+  constructor(private readonly design: StylisedDesign) {
+    const rig = design.rig;
+    this.id = rig.id;
+    this.displayName = rig.displayName;
+    this.mirrored = compileRigMapping(rig, true);
+    this.puppet = compileRigMapping(rig, false);
+    this.controls = new Float32Array(rig.controlNames.length);
+    this.jaw = rig.controlIndex[rig.roles.jaw];
+    this.blinkL = rig.controlIndex[rig.roles.blinkL];
+    this.blinkR = rig.controlIndex[rig.roles.blinkR];
+  }
+
+  mount(container: HTMLElement, options: MountOptions = {}): void {
+    if (this.stage) this.dispose();
+    const { halfWidth, halfHeight } = this.design.view;
+    // Room for the largest head scale and offset the pose allows.
+    const stage = new MeshStage(container, { characterId: this.id, halfWidth, halfHeight });
+    this.stage = stage;
+    this.writeAttrs();
+    if (stage.webgl !== 'ok' || options.deferSetup) return;
+    this.attach(headData(this.design));
+    stage.draw();
+  }
+
+  prepare(): Promise<void> {
+    const stage = this.stage;
+    if (!stage || stage.webgl !== 'ok' || this.figure) return this.setup ?? Promise.resolve();
+    this.setup ??= this.setUpInSlices(stage);
+    return this.setup;
+  }
+
+  /** The deferred mount: geometry over several tasks, shaders compiled, then the first draw. */
+  private async setUpInSlices(stage: MeshStage): Promise<void> {
+    // A dispose() or a new mount meanwhile replaces this.stage: then stop touching this one.
+    const live = () => this.stage === stage;
+    const data = await prepareHeadData(this.design, nextTask);
+    if (!live()) return;
+    this.attach(data);
+    await nextTask();
+    if (!live()) return;
+    await stage.compile();
+    if (!live()) return;
+    await nextTask();
+    if (live()) stage.draw();
+  }
+
+  private attach(data: StylisedHeadData): void {
+    const figure = new StylisedFigure(this.design, data);
+    this.stage!.scene.add(figure.object);
+    this.figure = figure;
+  }
+
+  render(rig: RigFrame): void {
+    const stage = this.stage;
+    const figure = this.figure;
+    if (!stage || !figure) return;
+    this.faceFound = rig.faceFound;
+    const c = this.controls;
+    applyRigMapping(rig.mirrored ? this.mirrored : this.puppet, rig.blendshapes, c);
+    if (rig.autoBlink) {
+      // Auto-blink lives in the screen-sided eye-open channels; own left is screen-right.
+      c[this.blinkL] = blinkFromEyeOpen(rig.eyeOpenScreenRight);
+      c[this.blinkR] = blinkFromEyeOpen(rig.eyeOpenScreenLeft);
+    }
+    figure.setControls(c);
+    figure.setHeadRotation(rig.headPitchRad, rig.headYawRad, rig.headRollRad);
+    figure.setGaze(rig.gazeX, rig.gazeY);
+    const o = figure.object;
+    o.position.set(
+      clampPose(rig.headOffsetX * FIGURE_POSE.offsetGain, FIGURE_POSE.maxOffset),
+      this.design.view.offsetY + clampPose(rig.headOffsetY * FIGURE_POSE.offsetGain, FIGURE_POSE.maxOffset),
+      0,
+    );
+    const scale = Number.isFinite(rig.headScale) ? Math.min(FIGURE_POSE.maxScale, Math.max(FIGURE_POSE.minScale, rig.headScale)) : 1;
+    o.scale.setScalar(scale);
+    // Idle breathing while the performer is away, so the character does not freeze.
+    if (!rig.faceFound) o.position.y += 0.02 * Math.sin(rig.timestampMs / 650);
+    this.writeAttrs();
+    stage.draw();
+  }
+
+  /** The semantic data-* attributes the e2e tests read (the same two as Mochi). */
+  private writeAttrs(): void {
+    this.stage?.setNumberAttr('jaw-open', this.figure ? this.controls[this.jaw] : 0);
+    this.stage?.setAttr('face-found', String(this.faceFound));
+  }
+
+  resize(widthPx: number, heightPx: number): void {
+    this.stage?.resize(widthPx, heightPx);
+    this.stage?.draw();
+  }
+
+  debugState(): CharacterDebugState {
+    const names = this.design.rig.controlNames;
+    const c = this.figure ? this.controls : new Float32Array(names.length);
+    const top = names
+      .map((name, i) => [name, c[i]] as const)
+      .filter(([, v]) => v > 0)
+      .sort((a, b) => b[1] - a[1])
+      .slice(0, 3);
+    const state: Record<string, string | number> = {
+      character: this.id,
+      webgl: this.stage?.webgl ?? 'unavailable',
+      jawOpen: round2(c[this.jaw]),
+      faceFound: this.faceFound ? 'true' : 'false',
+      topControls: top.map(([n, v]) => `${n}=${round2(v)}`).join(' '),
+    };
+    for (const [n, v] of top) state[`control.${n}`] = round2(v);
+    return state;
+  }
+
+  dispose(): void {
+    this.figure?.dispose();
+    this.figure = null;
+    this.stage?.dispose();
+    this.stage = null;
+    this.setup = null;
+    this.faceFound = false;
+    this.controls.fill(0);
+  }
+}
+
+/** A stylised character (unmounted) by id; null for an id that is not one. */
+export function createStylisedCharacter(id: string): Character | null {
+  const design = STYLISED_DESIGNS.find((d) => d.rig.id === id);
+  return design ? new StylisedCharacter(design) : null;
+}
