@@ -1,0 +1,10 @@
+"""Seed 001 (DeepExpr): matching a human frame to character database entries by expression and geometry."""
+
+from .metrics import (  # noqa: F401
+    deepexpr_distances,
+    expression_distribution,
+    geometric_distances,
+    js_distance,
+    normalised_rank,
+    relative_geometry,
+)
