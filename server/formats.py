@@ -39,8 +39,12 @@ def _untitled(schema: Any) -> Any:
 
 
 def json_schema_file(name: str, model: type[BaseModel]) -> dict[str, Any]:
-    """One format's JSON Schema (draft 2020-12), as a reader validates it."""
-    return {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": name, **_untitled(model.model_json_schema(mode="validation"))}
+    """One format's JSON Schema, as a reader validates it.
+
+    Draft 2020-12 (pydantic's dialect; the vitest reads it with Ajv's 2020 validator). No ``$schema``
+    URL: the app names no outside address, and a validator is told the draft by how it is called.
+    """
+    return {"$id": name, **_untitled(model.model_json_schema(mode="validation"))}
 
 
 def type_components() -> dict[str, Any]:
