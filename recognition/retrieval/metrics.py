@@ -70,13 +70,15 @@ def deepexpr_distances(
     Expressions are distributions (``expression_distribution``); geometry is relative
     (``relative_geometry``). α = 0 gives geometry-only retrieval, β = 0 expression-only.
     """
-    expr = np.array([js_distance(query_expression, row) for row in database_expressions]) if alpha else 0.0
-    geo = geometric_distances(query_geometry, database_geometry) if beta else 0.0
+    out = np.zeros(len(database_expressions) if alpha else len(database_geometry))
     if beta:
+        geo = geometric_distances(query_geometry, database_geometry)
         top = float(np.max(geo))
-        geo = geo / top if top > 0 else np.zeros_like(geo)
-    n = len(database_expressions) if alpha else len(database_geometry)
-    return np.broadcast_to(alpha * expr + beta * geo, (n,)).astype(np.float64)
+        if top > 0:
+            out += beta * geo / top
+    if alpha:
+        out += alpha * np.array([js_distance(query_expression, row) for row in database_expressions])
+    return out
 
 
 def normalised_rank(distances: Sequence[float] | np.ndarray, relevant: Sequence[bool] | np.ndarray) -> float:

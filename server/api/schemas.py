@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from recognition.classify.model_document import ExpressionModelDocument
 from recognition.features.schema import BLOCK_NAMES

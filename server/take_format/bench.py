@@ -12,13 +12,12 @@ import time
 from typing import Any
 
 from .validate import parse_take
+from .vectors import vector_take
 from .writer import serialize_take
 
 
 def long_take(frames: int) -> dict[str, Any]:
     """The vector take stretched to ``frames`` frames at 30 fps, one live segment."""
-    from .vectors import vector_take  # the vectors import the validator; only the bench needs them here
-
     take = vector_take()
     pattern = take["frames"]
     step = 1000 / 30

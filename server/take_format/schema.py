@@ -167,7 +167,7 @@ def _absent_if_none(v: Any) -> bool:
     return v is None
 
 
-def _blocks_optional(schema: dict[str, Any]) -> None:
+def _absent_not_null(schema: dict[str, Any]) -> None:
     for prop in schema["properties"].values():
         if prop.get("default", 0) is None:
             prop.pop("default")  # absent, not null
@@ -177,7 +177,7 @@ class TakeFeatures(_Part):
     """Geometric feature blocks (HoG / LBP are not kept: re-decoding a model that reads them needs the video)."""
 
     # Each block is optional and never null (the default is not validated): written without absent ones.
-    model_config = ConfigDict(extra="forbid", strict=True, json_schema_serialization_defaults_required=False, json_schema_extra=_blocks_optional)
+    model_config = ConfigDict(extra="forbid", strict=True, json_schema_serialization_defaults_required=False, json_schema_extra=_absent_not_null)
 
     eq5: Annotated[_number_list(block_size("eq5")), Field(exclude_if=_absent_if_none)] = None  # type: ignore[assignment]
     mesh: Annotated[_number_list(block_size("mesh")), Field(exclude_if=_absent_if_none)] = None  # type: ignore[assignment]
@@ -188,7 +188,7 @@ class TakeCanonical(_Part):
     """The canonical network's smoothed label, its 7 probabilities and its smoothed posterior."""
 
     # posterior may be absent (takes recorded before it was kept): optional, never null.
-    model_config = ConfigDict(extra="ignore", strict=True, json_schema_serialization_defaults_required=False, json_schema_extra=_blocks_optional)
+    model_config = ConfigDict(extra="ignore", strict=True, json_schema_serialization_defaults_required=False, json_schema_extra=_absent_not_null)
 
     label: Literal[CANONICAL_LABELS]  # type: ignore[valid-type]
     probabilities: Annotated[_number_list(len(CANONICAL_LABELS)), Field(description="The network's output on its latest frame, CANONICAL_LABELS order.")]

@@ -30,18 +30,15 @@ from .schema import (
 from .writer import js_number
 
 
-def _adapter(t: Any) -> TypeAdapter:
-    return TypeAdapter(t)
-
-
-_NAME = _adapter(Name)
-_NUMBER = _adapter(Number)
-_SOURCE = _adapter(TakeSource)
-_CHARACTER = _adapter(TakeCharacterRef)
-_RECOGNIZER = _adapter(TakeRecognizerRef | None)
-_FRAMES = _adapter(list[TakeFrame])
-_TRACK = _adapter(ExpressionTrack)
-_TAKE = _adapter(Take)
+_NAME = TypeAdapter(Name)
+_NUMBER = TypeAdapter(Number)
+_SOURCE = TypeAdapter(TakeSource)
+_CHARACTER = TypeAdapter(TakeCharacterRef)
+_RECOGNIZER = TypeAdapter(TakeRecognizerRef | None)
+_FRAMES = TypeAdapter(list[TakeFrame])
+_TRACK = TypeAdapter(ExpressionTrack)
+# The whole take against the schema alone (the vectors use it to check which faults are the schema's).
+TAKE_SCHEMA = TypeAdapter(Take)
 
 
 def _checked(adapter: TypeAdapter, v: Any, prefix: Loc, index_offset: int = 0) -> Any:
@@ -197,7 +194,8 @@ def validate_take(v: Any) -> dict[str, Any]:
     if not isinstance(v, dict):
         raise TakeFormatError(f"this is not a Mimic take (the file holds {type_name(v)}, not an object)")
     validate_header(v)
-    take = _checked(_TAKE, {**v, "schemaVersion": TAKE_SCHEMA_VERSION}, ())
+    # The header passed: a version written 1.0 is version 1 (JavaScript has one number type).
+    take = _checked(TAKE_SCHEMA, {**v, "schemaVersion": TAKE_SCHEMA_VERSION}, ())
     recognizer = take["recognizer"]
     labels = _distinct(recognizer["labels"], "recognizer.labels") if recognizer else None
     _frames_rules(take["frames"], labels, 0, None)

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from pydantic import TypeAdapter, ValidationError
+from pydantic import ValidationError
 
 from recognition.features.schema import block_size
 
@@ -25,8 +25,8 @@ from .limits import (
     TAKE_SCHEMA_VERSION,
     TakeFormatError,
 )
-from .schema import RIG_BOOLEANS, RIG_KEYS, Take
-from .validate import parse_take, validate_take
+from .schema import RIG_BOOLEANS, RIG_KEYS
+from .validate import TAKE_SCHEMA, parse_take, validate_take
 from .writer import serialize_take
 
 
@@ -164,7 +164,7 @@ def _check_split(variant: dict[str, Any], text: str) -> None:
     if variant["by"] == "json":
         return
     try:
-        TypeAdapter(Take).validate_python(json.loads(text))
+        TAKE_SCHEMA.validate_python(json.loads(text))
     except ValidationError:
         assert variant["by"] == "schema", f"variant {variant['name']!r} is refused by the schema, not only by a rule"
     else:
