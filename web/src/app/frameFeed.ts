@@ -10,6 +10,8 @@ import { TrackerClient } from '../inference/trackerClient';
 
 /** The worker's stage timings the stats keep (recorded without the `Ms`). */
 const STAGES = ['captureMs', 'queueMs', 'landmarksMs', 'poseMs', 'rigMs', 'featuresMs', 'classifyMs', 'canonicalCropMs', 'canonicalMs', 'workerMs'] as const;
+/** Each stage with its stats name, made once (not a string per stage per frame). */
+const STAGE_NAMES = STAGES.map((k) => [k, k.replace(/Ms$/, '')] as const);
 
 /** A failure stays in the snapshot this long, so the panel shows it however briefly it happened. */
 const FRAME_ERROR_SHOWN_MS = 2000;
@@ -43,7 +45,7 @@ export class FrameFeed {
     this.last = r;
     this.processed++;
     this.stats.frameDone(performance.now());
-    for (const k of STAGES) this.stats.record(k.replace(/Ms$/, ''), r.timings[k]);
+    for (const [k, name] of STAGE_NAMES) this.stats.record(name, r.timings[k]);
     for (const l of this.resultListeners) l(r);
     if (r.faceCount > 0) {
       this.faceSeenMs = performance.now();

@@ -18,6 +18,9 @@ import { OverlayPainter } from './overlayPainter';
 import { RecognizerWiring, type ModelAnswer, type ModelOptions } from './recognizerWiring';
 import { sessionSnapshot } from './sessionSnapshot';
 
+/** The stats name of each character kind's render time (made once, not a string per frame). */
+const RENDER_STAT = { cutout: 'render:cutout', mesh: 'render:mesh' } as const;
+
 /** How often React hears a snapshot without a change forcing one (4 Hz). */
 const SNAPSHOT_MS = 250;
 
@@ -180,7 +183,7 @@ export class LiveSession implements SessionPort {
         for (const c of this.characters) {
           const t0 = performance.now();
           c.render(r.rig);
-          this.stats.record(`render:${c.kind}`, performance.now() - t0);
+          this.stats.record(RENDER_STAT[c.kind], performance.now() - t0);
         }
       }
       // Landmarks-only is the benchmark's baseline: nothing drawn beyond the video itself.

@@ -16,6 +16,11 @@ const SYNONYMS: Record<string, CanonicalLabel> = {
   surprise: 'surprise', surprised: 'surprise',
 };
 
+/** Whether `label` is one of the seven names exactly (no synonyms). */
+export function isCanonicalLabel(label: string): label is CanonicalLabel {
+  return (CANONICAL_LABELS as readonly string[]).includes(label);
+}
+
 /** The canonical name of a label, or null when it is not one of the seven. */
 export function canonicalName(label: string): CanonicalLabel | null {
   return SYNONYMS[label.trim().toLowerCase()] ?? null;

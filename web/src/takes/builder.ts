@@ -4,7 +4,7 @@
  * (`npm run analyze -- <video> --take OUT.json`). Pure: no DOM, no clock except `createdAt`.
  */
 import { BLENDSHAPE_NAMES } from '../geometry/blendshapes';
-import { CANONICAL_LABELS, canonicalName } from '../classify/canonicalLabels';
+import { CANONICAL_LABELS, isCanonicalLabel } from '../classify/canonicalLabels';
 import type { FrameResult } from '../inference/frameResult';
 import {
   TAKE_DECIMALS,
@@ -71,10 +71,9 @@ export function takeFrameFrom(r: FrameResult, tMs: number, recognizer: TakeRecog
   const c = r.canonical;
   // While the network decides, its label as decided (the rest-pose label counts as neutral).
   const canonicalLabel = c && e.source === 'canonical' ? e.label : c?.label;
-  const known = canonicalLabel ? canonicalName(canonicalLabel) : null;
   const canonical =
-    face && c && known === canonicalLabel && known && c.probabilities.length === CANONICAL_LABELS.length
-      ? { label: known, probabilities: rounded(c.probabilities), posterior: rounded(c.posterior) }
+    face && c && canonicalLabel && isCanonicalLabel(canonicalLabel) && c.probabilities.length === CANONICAL_LABELS.length
+      ? { label: canonicalLabel, probabilities: rounded(c.probabilities), posterior: rounded(c.posterior) }
       : null;
   const hp = r.headPose;
   return {
