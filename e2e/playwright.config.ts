@@ -56,8 +56,9 @@ export default defineConfig({
     // recognised) and takes (recorded, edited, exported, imported).
     { name: 'performance', testMatch: /(canonical|expressions|takes)\.spec\.ts/, use: camera('test1') },
     { name: 'files', testMatch: /files\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
-    // Batch mode launches its own Chromium through the analyze command.
-    { name: 'batch', testMatch: /(batch|eval)\.spec\.ts/ },
+    // Batch mode launches its own Chromium through the analyze command, the expression databases
+    // through the characters:db command.
+    { name: 'batch', testMatch: /(batch|eval|character-database)\.spec\.ts/ },
     // A machine with no camera at all: no fake device, the permission prompt auto-accepted.
     { name: 'no-camera', testMatch: /no-camera\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
     // A camera exists but the person refuses access.

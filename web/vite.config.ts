@@ -25,7 +25,7 @@ export default defineConfig({
     emptyOutDir: true,
     target: 'es2022',
     chunkSizeWarningLimit: 1500,
-    rollupOptions: { input: { main: path.resolve(root, 'index.html'), batch: path.resolve(root, 'batch.html'), benchExport: path.resolve(root, 'bench-export.html') } },
+    rollupOptions: { input: { main: path.resolve(root, 'index.html'), batch: path.resolve(root, 'batch.html'), benchExport: path.resolve(root, 'bench-export.html'), characterDb: path.resolve(root, 'character-db.html') } },
   },
   // The tracker is a module worker; MediaPipe's ES-module WASM loader is imported at run time.
   worker: { format: 'es' },

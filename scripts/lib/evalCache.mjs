@@ -19,11 +19,11 @@ const DIST = path.join(ROOT, 'web', 'dist');
 const ASSET = /[A-Za-z0-9_.-]+\.(?:js|mjs|css|wasm)/g;
 
 /**
- * The built files batch.html loads: its assets and, transitively, the chunks and workers they
- * name (Vite's file names carry a hash of their contents), plus every model and WASM runtime. The
- * main app's own chunks are left out, so editing the UI does not throw the cached analyses away.
+ * The built files a page (batch.html by default) loads: its assets and, transitively, the chunks
+ * and workers they name (Vite's file names carry a hash of their contents). The main app's own
+ * chunks are left out, so editing the UI does not throw the cached analyses away.
  */
-export function batchAssets() {
+export function pageAssets(page = 'batch.html') {
   const seen = new Set();
   const visit = (rel) => {
     if (seen.has(rel)) return;
@@ -33,8 +33,8 @@ export function batchAssets() {
       if (fs.existsSync(path.join(DIST, 'assets', name))) visit(`assets/${name}`);
     }
   };
-  if (!fs.existsSync(path.join(DIST, 'batch.html'))) throw new Error('web/dist/batch.html is missing: run npm run build (or npm run setup)');
-  visit('batch.html');
+  if (!fs.existsSync(path.join(DIST, page))) throw new Error(`web/dist/${page} is missing: run npm run build (or npm run setup)`);
+  visit(page);
   return [...seen].sort().map((rel) => path.join('web', 'dist', rel));
 }
 
@@ -48,7 +48,7 @@ export function pipelineHash() {
   };
   const h = createHash('sha256');
   const code = ['scripts/lib/analyze.mjs', 'scripts/lib/ffmpeg.mjs', 'scripts/lib/chromium.mjs', 'scripts/lib/staticServer.mjs'];
-  h.update(hashInputs([...batchAssets(), 'web/dist/models', 'web/dist/wasm', ...code]));
+  h.update(hashInputs([...pageAssets(), 'web/dist/models', 'web/dist/wasm', ...code]));
   h.update(binary(CHROMIUM));
   h.update(binary(ffmpegPath()));
   pipeline = h.digest('hex');

@@ -4,6 +4,7 @@
  * interpolation between two and exaggeration (scaling the code away from the mean face, z = 0).
  * Pure functions; no DOM.
  */
+import { seededUniform } from '../geometry/seededRandom';
 
 /** One identity the panel offers. */
 export interface Identity {
@@ -11,18 +12,6 @@ export interface Identity {
   readonly key: string;
   readonly label: string;
   readonly zId: Float32Array;
-}
-
-/** mulberry32: a tiny seeded PRNG, so "Sample 3" is the same face on every machine and run. */
-export function seededUniform(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
 }
 
 /** n draws of N(0, 1) from `seed` (Box-Muller). */

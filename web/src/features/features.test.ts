@@ -2,6 +2,7 @@
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
+import { seededUniform } from '../geometry/seededRandom';
 import {
   applyRegionSelection,
   BLOCK_NAMES,
@@ -37,17 +38,7 @@ const H = REC.image_height_px;
 const FACE: NormalizedPoint[] = REC.landmarks_normalized.map(([x, y, z]) => ({ x, y, z }));
 const CROP = new Uint8Array(Buffer.from(REC.crop_grey_b64, 'base64'));
 
-/** Mulberry32: a tiny seeded generator, so sweeps are reproducible. */
-function rng(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
+const rng = seededUniform;
 
 function frameOf(points: readonly NormalizedPoint[] | null, w = W, h = H): FaceFrame {
   const f = normalizeFace(points, w, h);

@@ -4,6 +4,7 @@ import { blockSize, HOG_REGION_OFFSETS, LBP_BINS, type BlockName } from '../feat
 import { noFace, recordedFrame, withFace } from '../testing/recordedFace';
 import { INITIAL_PIPELINE_STATE, processFrame, setRecognizerModel, startNewSource } from './pipeline';
 import { loadRecognizer, parseFeatureSchema } from './recognition';
+import { seededUniform } from '../geometry/seededRandom';
 
 // Spies around the real HoG/LBP (same values) so tests can tell which blocks were computed.
 vi.mock('../features/appearance', async (importOriginal) => {
@@ -108,16 +109,7 @@ const HOG_START = blockSize('eq5') + blockSize('mesh') + blockSize('blendshapes'
 const LBP_START = HOG_START + blockSize('hog');
 const D_FULL = LBP_START + blockSize('lbp');
 
-function rng(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
+const rng = seededUniform;
 
 /**
  * A model on every block with a region selection and a PCA, like the server's "all blocks" models:

@@ -75,6 +75,21 @@ function webgl2Available(canvas: HTMLCanvasElement, antialias: boolean): boolean
   }
 }
 
+/**
+ * The stage's lights (also the expression database's, so its renders look like the live character).
+ * Warm key from upper screen-right, cool dim fill from the left, soft sky/ground bounce: reads as a
+ * lit 3D form on any page background, including the transparent canvas over the app UI.
+ */
+export function addStageLights(scene: Scene): void {
+  const key = new DirectionalLight(0xfff1e0, 2.4);
+  key.position.set(2.5, 3, 4);
+  const fill = new DirectionalLight(0xdde8ff, 0.9);
+  fill.position.set(-3.5, 0.5, 2);
+  const rim = new DirectionalLight(0xffffff, 0.6);
+  rim.position.set(0, 2, -4);
+  scene.add(key, fill, rim, new HemisphereLight(0xffffff, 0x8a7a70, 0.6), new AmbientLight(0xffffff, 0.15));
+}
+
 /** One mounted stage. `renderer` is null when WebGL is unavailable. */
 export class MeshStage {
   readonly root: HTMLDivElement;
@@ -129,15 +144,7 @@ export class MeshStage {
   }
 
   private addLights(): void {
-    // Warm key from upper screen-right, cool dim fill from the left, soft sky/ground bounce: reads
-    // as a lit 3D form on any page background, including the transparent canvas over the app UI.
-    const key = new DirectionalLight(0xfff1e0, 2.4);
-    key.position.set(2.5, 3, 4);
-    const fill = new DirectionalLight(0xdde8ff, 0.9);
-    fill.position.set(-3.5, 0.5, 2);
-    const rim = new DirectionalLight(0xffffff, 0.6);
-    rim.position.set(0, 2, -4);
-    this.scene.add(key, fill, rim, new HemisphereLight(0xffffff, 0x8a7a70, 0.6), new AmbientLight(0xffffff, 0.15));
+    addStageLights(this.scene);
   }
 
   /** Update renderer and camera for a new container size in CSS pixels. */

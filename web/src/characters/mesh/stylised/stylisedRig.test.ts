@@ -219,7 +219,7 @@ describe('layers inside stylised/', () => {
       }
     }
     const stem = (f: string) => path.basename(f, '.ts');
-    expect([...three].map(stem).sort()).toEqual(['stylisedCharacter', 'stylisedFigure', 'stylisedGeometry']);
+    expect([...three].map(stem).sort()).toEqual(['databaseRenderer', 'stylisedCharacter', 'stylisedFigure', 'stylisedGeometry']);
     for (const pure of ['rig', 'rigs', 'landmarks', 'pipRig', 'grumboldRig', 'fennickRig', 'design', 'pipDesign', 'grumboldDesign', 'fennickDesign', 'headShape', 'faceParts', 'faceMorphs']) {
       const s = byFile.get(`characters/mesh/stylised/${pure}.ts`);
       expect(s, pure).toBeDefined();

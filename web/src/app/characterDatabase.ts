@@ -1,0 +1,139 @@
+/**
+ * The expression-database page (`npm run characters:db`, scripts/lib/characterDatabase.mjs):
+ * plans a character's entries (characters/database/plan.ts), renders each with three.js
+ * (DatabaseRenderer), and cuts the face crop the human expression network reads — face-api's
+ * 112 px padded box (canonical/faceBox.ts cropPlacement) around the character's face box
+ * (characters/database/faceBox.ts) — so human and character images are framed alike. Each entry
+ * also carries its landmarks and the eq. 5 measurements the retrieval's geometric term compares.
+ */
+import { faceExpressionInfo } from '../canonical/modelInfo';
+import { cropPlacement } from '../canonical/faceBox';
+import { loadCanonicalFaceMesh } from '../characters/mesh/canonicalMesh';
+import { boxAsLandmarks, characterFaceBox, humanFrameMargins, type FrameMargins } from '../characters/database/faceBox';
+import { DATABASE_FORMAT, DATABASE_VERSION, planDatabase, type DatabaseEntryPlan } from '../characters/database/plan';
+import { DATABASE_RENDER_PX, DatabaseRenderer } from '../characters/mesh/stylised/databaseRenderer';
+import { STYLISED_LANDMARK_INDICES } from '../characters/mesh/stylised/landmarks';
+import { STYLISED_DESIGNS } from '../characters/mesh/stylised/stylisedCharacter';
+import { buildHeadData } from '../characters/mesh/stylised/stylisedGeometry';
+import type { StylisedDesign } from '../characters/mesh/stylised/design';
+import { EQ5_NAMES, geometricEq5 } from '../features/geometry';
+import { MIN_LANDMARKS } from '../features/landmarks';
+import { normalizeFace, type NormalizedPoint } from '../features/normalize';
+
+const CROP = faceExpressionInfo('');
+
+export interface RenderedEntry {
+  /** x y per landmark (STYLISED_LANDMARK_INDICES order), render px. */
+  readonly landmarks: number[];
+  /** The same points in the crop's px. */
+  readonly cropLandmarks: number[];
+  /** features/geometry.ts EQ5_NAMES, crop px of the aligned frame; null when the eyes are degenerate. */
+  readonly eq5: number[] | null;
+  /** The crop, PNG, base64. */
+  readonly png: string;
+}
+
+const round2 = (v: number) => Math.round(v * 100) / 100;
+
+function designOf(id: string): StylisedDesign {
+  const d = STYLISED_DESIGNS.find((x) => x.rig.id === id);
+  if (!d) throw new Error(`no stylised character "${id}"; expected one of ${STYLISED_DESIGNS.map((x) => x.rig.id).join(', ')}`);
+  return d;
+}
+
+let margins: Promise<FrameMargins> | null = null;
+const frameMargins = () => (margins ??= loadCanonicalFaceMesh().then((m) => humanFrameMargins(m.positionsCm)));
+
+const renderers = new Map<string, DatabaseRenderer>();
+function rendererFor(id: string): DatabaseRenderer {
+  let r = renderers.get(id);
+  if (!r) {
+    // One WebGL context at a time: browsers cap live contexts.
+    for (const other of renderers.values()) other.dispose();
+    renderers.clear();
+    const design = designOf(id);
+    r = new DatabaseRenderer(design, buildHeadData(design));
+    renderers.set(id, r);
+  }
+  return r;
+}
+
+const cropCanvas = new OffscreenCanvas(CROP.size, CROP.size);
+const cropCtx = cropCanvas.getContext('2d', { willReadFrequently: true })!;
+
+async function base64Png(canvas: OffscreenCanvas): Promise<string> {
+  const bytes = new Uint8Array(await (await canvas.convertToBlob({ type: 'image/png' })).arrayBuffer());
+  let s = '';
+  for (let i = 0; i < bytes.length; i += 0x8000) s += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+  return btoa(s);
+}
+
+/** eq. 5 of a character's landmarks, through the very normalisation a human face goes through. */
+function eq5Of(landmarksPx: Float32Array, sizePx: number): number[] | null {
+  const points: NormalizedPoint[] = Array.from({ length: MIN_LANDMARKS }, () => ({ x: 0, y: 0, z: 0 }));
+  STYLISED_LANDMARK_INDICES.forEach((mp, k) => {
+    points[mp] = { x: landmarksPx[2 * k] / sizePx, y: landmarksPx[2 * k + 1] / sizePx, z: 0 };
+  });
+  const frame = normalizeFace(points, sizePx, sizePx);
+  return frame.ok ? Array.from(geometricEq5(frame.landmarksCropPx), (v) => Math.round(v * 1e4) / 1e4) : null;
+}
+
+async function renderEntry(id: string, entry: Pick<DatabaseEntryPlan, 'controls' | 'head' | 'gaze' | 'camera'>): Promise<RenderedEntry> {
+  const r = rendererFor(id);
+  const lm = r.render(entry);
+  const box = characterFaceBox(lm, await frameMargins());
+  const p = cropPlacement(boxAsLandmarks(box, r.sizePx, r.sizePx), r.sizePx, r.sizePx, CROP.size);
+  if (!p) throw new Error(`${id}: entry's face box is empty`);
+  // face-api's padToSquare pads with black.
+  cropCtx.fillStyle = '#000';
+  cropCtx.fillRect(0, 0, CROP.size, CROP.size);
+  cropCtx.imageSmoothingQuality = 'high';
+  cropCtx.drawImage(r.canvas, p.sx, p.sy, p.sw, p.sh, p.dx, p.dy, p.dw, p.dh);
+  const kx = p.dw / p.sw;
+  const ky = p.dh / p.sh;
+  const cropLandmarks: number[] = [];
+  for (let k = 0; k < lm.length; k += 2) cropLandmarks.push(round2(p.dx + (lm[k] - p.sx) * kx), round2(p.dy + (lm[k + 1] - p.sy) * ky));
+  return { landmarks: Array.from(lm, round2), cropLandmarks, eq5: eq5Of(lm, r.sizePx), png: await base64Png(cropCanvas) };
+}
+
+const REST: Pick<DatabaseEntryPlan, 'head' | 'gaze' | 'camera'> = { head: { pitchRad: 0, yawRad: 0, rollRad: 0 }, gaze: { x: 0, y: 0 }, camera: { panX: 0, panY: 0, zoom: 1 } };
+
+export interface CharacterDatabasePage {
+  ready: boolean;
+  characters(): { id: string; displayName: string; controlNames: readonly string[]; landmarkIndices: readonly number[]; eq5Names: readonly string[] }[];
+  /** Everything a database depends on, as one JSON text: its hash names the cache. */
+  describe(id: string): Promise<string>;
+  plan(id: string, seed: number, count: number): DatabaseEntryPlan[];
+  render(id: string, entries: readonly DatabaseEntryPlan[]): Promise<RenderedEntry[]>;
+  /** The character at rest, head straight, camera centred: the neutral the geometry is measured from. */
+  neutral(id: string): Promise<RenderedEntry>;
+}
+
+const page: CharacterDatabasePage = {
+  ready: false,
+  characters: () => STYLISED_DESIGNS.map((d) => ({ id: d.rig.id, displayName: d.rig.displayName, controlNames: d.rig.controlNames, landmarkIndices: STYLISED_LANDMARK_INDICES, eq5Names: EQ5_NAMES })),
+  describe: async (id) => JSON.stringify({ format: DATABASE_FORMAT, version: DATABASE_VERSION, renderPx: DATABASE_RENDER_PX, crop: { size: CROP.size, kind: CROP.crop }, margins: await frameMargins(), design: designOf(id) }),
+  plan: (id, seed, count) => planDatabase(designOf(id).rig, { seed, count }),
+  render: async (id, entries) => {
+    const out: RenderedEntry[] = [];
+    for (const e of entries) out.push(await renderEntry(id, e));
+    return out;
+  },
+  neutral: (id) => renderEntry(id, { ...REST, controls: new Array<number>(designOf(id).rig.controlNames.length).fill(0) }),
+};
+
+declare global {
+  interface Window {
+    characterDb: CharacterDatabasePage;
+  }
+}
+window.characterDb = page;
+frameMargins().then(
+  () => {
+    page.ready = true;
+    document.getElementById('status')!.textContent = 'Mimic expression database: ready.';
+  },
+  (e: unknown) => {
+    document.getElementById('status')!.textContent = `Mimic expression database: ${String(e)}`;
+  },
+);
