@@ -2,6 +2,10 @@
  * The DOM side of a cutout character: builds one <svg> with every piece of artwork at mount, then
  * per frame only rewrites transforms, toggles which pre-built artwork group is displayed, and
  * updates the semantic data-* attributes, each only when its value changed.
+ *
+ * Control mode (a renderer built with a CutoutControlRig, after setControls(values)): the face is
+ * the neutral artwork deformed by the rig's controls, with no artwork swaps, while head pose, gaze
+ * and the body still follow the RigFrame passed to render().
  */
 import { SWAP_SLOTS, type CharacterDebugState, type CutoutCharacter, type RigFrame, type SwapSlot, type SwapState } from '../types';
 import type { CutoutArt } from './art/types';
@@ -13,6 +17,9 @@ import {
   clamp, computeTransforms, createMotionState, createTransformBuffer, lidClosure, mouthOpenScale, updateMotion, Xf,
 } from './motion';
 import { AttrWriter, numAttr, parseSvgFragment, SVG_NS, TransformWriter, VariantSwitch } from './svgDom';
+import type { StylisedRig } from '../mesh/stylised/rig';
+import { unit } from './continuous/affine';
+import { createRigPartBuffer, isRigPartName, RigPart, type CutoutControlRig } from './continuous/controlRig';
 
 /** A cutout that also accepts custom artwork at runtime (e.g. user-drawn expressions). */
 export interface EditableCutoutCharacter extends CutoutCharacter {
@@ -23,6 +30,20 @@ export interface EditableCutoutCharacter extends CutoutCharacter {
    */
   addArtwork(slot: SwapSlot, def: AnyArtworkDef): void;
 }
+
+/** A cutout whose face can be driven by a continuous rig's control values instead of by swaps. */
+export interface ControllableCutoutCharacter extends EditableCutoutCharacter {
+  readonly controlRig: StylisedRig;
+  /**
+   * Drive the face by `values` (controlRig order, copied; clamped to [0, 1], NaN as 0) from the next
+   * render() on, or hand it back to the swap-driven face with null. Pins stay stored and apply again
+   * once control mode ends.
+   */
+  setControls(values: ArrayLike<number> | null): void;
+}
+
+/** The data-* labels control mode reports (the face is not a swap choice then). */
+export const CONTROL_MODE_LABELS = { mouth: 'controls', eyes: 'open', brows: 'neutral', pose: 'controls' } as const;
 
 interface PlainVariant { readonly el: Element }
 interface EyeVariant extends PlainVariant {
@@ -56,6 +77,12 @@ interface Mounted {
   readonly browRight: VariantSwitch<PlainVariant>;
   readonly pose: VariantSwitch<PlainVariant>;
   readonly attrs: Readonly<Record<'mouth' | 'eyes' | 'eyeLeft' | 'eyeRight' | 'brows' | 'pose' | 'jawOpen' | 'faceFound', AttrWriter>>;
+  /** Control mode only: the rig mouth's display, every data-rig-part group, and data-controls. */
+  readonly rig: {
+    readonly mouthDisplay: AttrWriter;
+    readonly parts: readonly { readonly w: TransformWriter; readonly at: number }[];
+    readonly controlsAttr: AttrWriter;
+  } | null;
 }
 
 /** Source of document-unique clipPath id prefixes across all mounted cutouts. */
@@ -68,7 +95,7 @@ function svgEl(doc: Document, tag: string, attrs: Record<string, string> = {}): 
 }
 
 /** Implementation of a cutout character from its art definition. */
-export class CutoutRenderer implements EditableCutoutCharacter {
+export class CutoutRenderer implements ControllableCutoutCharacter {
   readonly kind = 'cutout' as const;
   readonly id: string;
   readonly displayName: string;
@@ -85,13 +112,39 @@ export class CutoutRenderer implements EditableCutoutCharacter {
   private jawOpenText = '0.00';
   private dom: Mounted | null = null;
   private readonly instancePrefix: string;
+  /** Control mode state, allocated once when the renderer has a control rig. */
+  private readonly controlValues: Float32Array | null;
+  private readonly parts: Float64Array | null;
+  /** Index of the rig's jaw control, the data-jaw-open readout in control mode. */
+  private readonly jawControl: number;
+  private controlled = false;
+  /** Whether the data-rig-part groups may hold a deformation that normal mode must clear. */
+  private rigPartsMoved = false;
 
-  constructor(private readonly art: CutoutArt) {
+  constructor(private readonly art: CutoutArt, private readonly control: CutoutControlRig | null = null) {
     this.id = art.id;
     this.displayName = art.displayName;
     this.registry = ArtworkRegistry.fromArt(art);
     this.eyeBlinks = (id) => this.registry.eyeBlinks(id);
     this.instancePrefix = `mimic-cutout-${nextInstanceId++}`;
+    if (control !== null && control.artId !== art.id) throw new Error(`Control rig for "${control.artId}" cannot drive cutout "${art.id}"`);
+    this.controlValues = control === null ? null : new Float32Array(control.rig.controlNames.length);
+    this.parts = control === null ? null : createRigPartBuffer();
+    this.jawControl = control === null ? -1 : control.rig.controlIndex[control.rig.roles.jaw];
+  }
+
+  /** The rig control mode reads; throws for a cutout built without one. */
+  get controlRig(): StylisedRig {
+    if (this.control === null) throw new Error(`Cutout "${this.id}" has no control rig`);
+    return this.control.rig;
+  }
+
+  setControls(values: ArrayLike<number> | null): void {
+    const buf = this.controlValues;
+    if (buf === null) throw new Error(`Cutout "${this.id}" has no control rig`);
+    this.controlled = values !== null;
+    if (values === null) return;
+    for (let i = 0; i < buf.length; i++) buf[i] = i < values.length ? values[i] : 0;
   }
 
   /** Every slot with its artwork, custom additions included (same array until artwork is added). */
@@ -152,7 +205,7 @@ export class CutoutRenderer implements EditableCutoutCharacter {
         part('skull', this.art.skull) +
         part('features',
           part('nose', this.art.nose) +
-          part('mouth', variants('mouth', 'C')) +
+          part('mouth', variants('mouth', 'C') + (this.control ? `<g data-rig="mouth" display="none">${this.control.mouthMarkup}</g>` : '')) +
           part('eye-left', variants('eyes', 'L')) +
           part('eye-right', variants('eyes', 'R')) +
           part('brow-left', variants('brows', 'L')) +
@@ -202,6 +255,15 @@ export class CutoutRenderer implements EditableCutoutCharacter {
         pose: attr('data-pose'),
         jawOpen: attr('data-jaw-open'),
         faceFound: attr('data-face-found'),
+      },
+      rig: this.control === null ? null : {
+        mouthDisplay: new AttrWriter(mouth.querySelector('[data-rig="mouth"]')!, 'display'),
+        parts: Array.from(svg.querySelectorAll('[data-rig-part]'), (el) => {
+          const name = el.getAttribute('data-rig-part')!;
+          if (!isRigPartName(name)) throw new Error(`Cutout "${this.id}" marks an unknown rig part "${name}"`);
+          return { w: new TransformWriter(el), at: RigPart[name] };
+        }),
+        controlsAttr: attr('data-controls'),
       },
     };
     for (const slot of SWAP_SLOTS) for (const def of this.registry.list(slot)) this.wireVariant(dom, slot, def.id);
@@ -265,7 +327,8 @@ export class CutoutRenderer implements EditableCutoutCharacter {
     updateMotion(this.motion, rig);
     updateLatches(this.latches, this.motion);
     resolveSwaps(this.swaps, this.poseDef, this.latches, this.eyeBlinks, this.resolved);
-    const centis = Math.round(clamp(this.motion.jawOpen, 0, 1) * 100);
+    const jaw = this.controlled ? unit(this.controlValues![this.jawControl]) : clamp(this.motion.jawOpen, 0, 1);
+    const centis = Math.round(jaw * 100);
     if (centis !== this.jawOpenCentis) {
       this.jawOpenCentis = centis;
       this.jawOpenText = (centis / 100).toFixed(2);
@@ -275,12 +338,72 @@ export class CutoutRenderer implements EditableCutoutCharacter {
 
   private writeFrame(dom: Mounted): void {
     const m = this.motion;
-    const r = this.resolved;
     const xf = computeTransforms(m, this.art.layout, this.xf);
     dom.xfBody.setFrom(xf, Xf.Body);
     dom.xfHead.setFrom(xf, Xf.Head);
     dom.xfBack.setFrom(xf, Xf.Back);
     dom.xfFeatures.setFrom(xf, Xf.Features);
+    if (this.controlled) this.writeControlledFace(dom);
+    else this.writeSwappedFace(dom, xf);
+    dom.attrs.jawOpen.set(this.jawOpenText);
+    dom.attrs.faceFound.set(m.faceFound ? 'true' : 'false');
+  }
+
+  /** Control mode: neutral artwork, every part placed by the rig's deformation. */
+  private writeControlledFace(dom: Mounted): void {
+    const parts = this.control!.deformInto(this.controlValues!, this.parts!);
+    const P = RigPart;
+    dom.xfEyeLeft.setFrom(parts, P.EyeScreenLeft);
+    dom.xfEyeRight.setFrom(parts, P.EyeScreenRight);
+    dom.xfBrowLeft.setFrom(parts, P.BrowScreenLeft);
+    dom.xfBrowRight.setFrom(parts, P.BrowScreenRight);
+    dom.xfMouth.setFrom(parts, P.Mouth);
+    const L = CONTROL_MODE_LABELS;
+    dom.mouth.show(null);
+    dom.eyeLeft.show(L.eyes);
+    dom.eyeRight.show(L.eyes);
+    dom.browLeft.show(L.brows);
+    dom.browRight.show(L.brows);
+    dom.pose.show(null);
+    for (let i = 0; i < dom.faceParts.length; i++) dom.faceParts[i].set('inline');
+    const rig = dom.rig!;
+    rig.mouthDisplay.set('inline');
+    for (let i = 0; i < rig.parts.length; i++) rig.parts[i].w.setFrom(parts, rig.parts[i].at);
+    this.rigPartsMoved = true;
+    this.writeControlledEye(dom.eyeLeft.current, parts, P.PupilScreenLeft, P.LidScreenLeft, P.LashScreenLeft, 1);
+    this.writeControlledEye(dom.eyeRight.current, parts, P.PupilScreenRight, P.LidScreenRight, P.LashScreenRight, -1);
+
+    const a = dom.attrs;
+    a.mouth.set(L.mouth);
+    a.eyes.set(L.eyes);
+    a.eyeLeft.set(L.eyes);
+    a.eyeRight.set(L.eyes);
+    a.brows.set(L.brows);
+    a.pose.set(L.pose);
+    rig.controlsAttr.set(this.control!.rig.id);
+  }
+
+  private writeControlledEye(eye: EyeVariant | null, parts: Float64Array, pupil: number, lid: number, lash: number, mirrorX: 1 | -1): void {
+    if (eye === null) return;
+    // Gaze stays the performer's, added to the rig's pupil scale (see writeEye for the signs).
+    const gx = clamp(this.motion.gazeX, -1, 1) * mirrorX;
+    const gy = -clamp(this.motion.gazeY, -1, 1);
+    for (const p of eye.pupils) p.w.set(parts[pupil], parts[pupil + 1], parts[pupil + 2], parts[pupil + 3], parts[pupil + 4] + gx * p.travelXPx, parts[pupil + 5] + gy * p.travelYPx);
+    for (const l of eye.lids) l.w.setFrom(parts, lid);
+    for (const l of eye.lashes) l.w.setFrom(parts, lash);
+  }
+
+  /** Normal mode: artwork chosen per frame by the swap logic, moved by the RigFrame channels. */
+  private writeSwappedFace(dom: Mounted, xf: Float64Array): void {
+    const m = this.motion;
+    const r = this.resolved;
+    if (dom.rig !== null) {
+      dom.rig.mouthDisplay.set('none');
+      dom.rig.controlsAttr.set('off');
+      // Put the ears and nose back where the artwork drew them, once, after control mode.
+      if (this.rigPartsMoved) for (const p of dom.rig.parts) p.w.set(1, 0, 0, 1, 0, 0);
+      this.rigPartsMoved = false;
+    }
     dom.xfEyeLeft.setFrom(xf, Xf.EyeLeft);
     dom.xfEyeRight.setFrom(xf, Xf.EyeRight);
     dom.xfBrowLeft.setFrom(xf, Xf.BrowLeft);
@@ -314,8 +437,6 @@ export class CutoutRenderer implements EditableCutoutCharacter {
     a.eyeRight.set(r.eyeRight);
     a.brows.set(r.brows);
     a.pose.set(r.pose);
-    a.jawOpen.set(this.jawOpenText);
-    a.faceFound.set(m.faceFound ? 'true' : 'false');
   }
 
   private writeEye(eye: EyeVariant | null, eyeOpen: number, mirrorX: 1 | -1): void {
@@ -335,6 +456,13 @@ export class CutoutRenderer implements EditableCutoutCharacter {
   }
 
   debugState(): CharacterDebugState {
+    if (this.controlled) {
+      const L = CONTROL_MODE_LABELS;
+      return {
+        character: this.id, mouth: L.mouth, eyes: L.eyes, eyeLeft: L.eyes, eyeRight: L.eyes, brows: L.brows, pose: L.pose,
+        controls: this.control!.rig.id, jawOpen: this.jawOpenText, faceFound: this.motion.faceFound ? 'true' : 'false',
+      };
+    }
     const r = this.resolved;
     return {
       character: this.id,

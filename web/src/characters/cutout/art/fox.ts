@@ -1,10 +1,14 @@
 /**
  * "Pip", a round orange fox in a teal scarf. Original artwork; see art/types.ts for the frames
  * each piece is drawn in (eyes and brows are the screen-left ones; the right copies are mirrored).
+ *
+ * The ears and nose carry data-rig-part markers and FOX_FACE exports the numbers the artwork is
+ * drawn from, so the continuous rig (../continuous/) deforms the same shapes it computes landmarks
+ * on. Neither changes what the swap-driven renderer draws.
  */
 import type { ArtworkDef, CutoutArt, EyeArtworkDef, PoseArtworkDef } from './types';
 
-const C = {
+export const FOX_COLOURS = {
   fur: '#F08A3C',
   lid: '#DE7430',
   line: '#4A2616',
@@ -22,12 +26,28 @@ const C = {
   anger: '#E5383B',
   gloom: '#6C8F3F',
 } as const;
+const C = FOX_COLOURS;
 
 const stroke = (w: number) => `stroke="${C.line}" stroke-width="${w}" stroke-linecap="round" stroke-linejoin="round"`;
 
+/** Shapes of the neutral face parts that the continuous rig deforms and puts landmarks on. */
+export const FOX_FACE = {
+  /** The 'open' eye: a white ellipse of these radii, eye-local, centred on the layout's eye anchor. */
+  eyeRx: 19,
+  eyeRy: 23,
+  /** The 'neutral' brow: one quadratic curve, brow-local, outer end at -x, inner end (towards the nose) at +x. */
+  brow: { outer: [-20, 4], control: [0, -6], inner: [20, 2], width: 7 },
+  /** Nose in absolute coordinates: wing tips and the bottom point of the dark nose pad. */
+  nose: { wingScreenLeftX: 185, wingScreenRightX: 215, wingY: 216, bottomX: 200, bottomY: 233 },
+  /** Each ear turns about this point on its base, hidden inside the skull (screen-left ear; the other mirrors about x = 200). */
+  earPivot: [136, 122],
+  /** The bridge between the eyes, on the skull. */
+  bridge: [200, 178],
+} as const;
+
 // Eyes: a white almond clipped so the lid (skin-coloured, scaled from its top edge) never spills.
-const EYE_RX = 19;
-const EYE_RY = 23;
+const EYE_RX = FOX_FACE.eyeRx;
+const EYE_RY = FOX_FACE.eyeRy;
 
 /** An open-style eye: white, gaze-driven pupil, optional fixed lid shape, live lid and lash line. */
 function liveEye(opts: { rx?: number; ry?: number; pupilR?: number; fixedLid?: string; fixedLash?: string }): string {
@@ -86,8 +106,9 @@ const EYES: EyeArtworkDef[] = [
 
 // Brows: drawn for the screen-left brow, inner end at +x.
 const brow = (d: string) => `<path d="${d}" fill="none" stroke="${C.line}" stroke-width="7" stroke-linecap="round"/>`;
+const B = FOX_FACE.brow;
 const BROWS: ArtworkDef[] = [
-  { id: 'neutral', label: 'Neutral', svg: brow('M-20 4 Q0 -6 20 2') },
+  { id: 'neutral', label: 'Neutral', svg: brow(`M${B.outer.join(' ')} Q${B.control.join(' ')} ${B.inner.join(' ')}`) },
   { id: 'raised', label: 'Raised', svg: brow('M-20 6 Q-2 -14 20 0') },
   { id: 'lowered', label: 'Lowered (angry)', svg: brow('M-20 -6 Q2 -4 20 10') },
   { id: 'worried', label: 'Worried (sad)', svg: brow('M-20 8 Q2 4 20 -8') },
@@ -212,18 +233,23 @@ export const FOX_ART: CutoutArt = {
     <path d="M128 316 Q200 348 272 316 L276 338 Q200 374 124 338 Z" fill="${C.scarf}" ${stroke(4)}/>
     <path d="M232 346 L258 408 L236 414 L218 352 Z" fill="${C.scarfDark}" ${stroke(4)}/>`,
   back: `
-    <path d="M96 150 L82 36 L176 94 Z" fill="${C.fur}" ${stroke(5)}/>
-    <path d="M106 128 L98 62 L154 98 Z" fill="${C.earIn}"/>
-    <path d="M304 150 L318 36 L224 94 Z" fill="${C.fur}" ${stroke(5)}/>
-    <path d="M294 128 L302 62 L246 98 Z" fill="${C.earIn}"/>`,
+    <g data-rig-part="EarScreenLeft">
+      <path d="M96 150 L82 36 L176 94 Z" fill="${C.fur}" ${stroke(5)}/>
+      <path d="M106 128 L98 62 L154 98 Z" fill="${C.earIn}"/>
+    </g>
+    <g data-rig-part="EarScreenRight">
+      <path d="M304 150 L318 36 L224 94 Z" fill="${C.fur}" ${stroke(5)}/>
+      <path d="M294 128 L302 62 L246 98 Z" fill="${C.earIn}"/>
+    </g>`,
   skull: `
     <path d="M200 72 C292 72 332 130 332 194 C332 228 318 252 302 264 L324 280 L282 284 C262 302 232 310 200 310 C168 310 138 302 118 284 L76 280 L98 264 C82 252 68 228 68 194 C68 130 108 72 200 72 Z" fill="${C.fur}" ${stroke(5)}/>
     <path d="M200 190 C238 190 262 214 272 244 C280 274 242 304 200 304 C158 304 120 274 128 244 C138 214 162 190 200 190 Z" fill="${C.cream}"/>
     <path d="M190 80 Q200 100 210 80" fill="none" stroke="${C.lid}" stroke-width="5" stroke-linecap="round"/>`,
-  nose: `
+  nose: `<g data-rig-part="Nose">
     <path d="M185 216 Q200 207 215 216 Q209 231 200 233 Q191 231 185 216 Z" fill="${C.nose}" ${stroke(3)}/>
     <ellipse cx="194" cy="216" rx="4" ry="2.5" fill="#FFFFFF" opacity="0.7"/>
-    <path d="M200 233 L200 248" fill="none" ${stroke(4)}/>`,
+    <path d="M200 233 L200 248" fill="none" ${stroke(4)}/>
+  </g>`,
   mouth: MOUTHS,
   eyes: EYES,
   brows: BROWS,

@@ -15,6 +15,10 @@
  *          jawOpen 0 to 1 at jawOpen 1, widened by mouthStretch),
  *          data-role="jaw" (data-travel px: slides down by jawOpen × travel).
  * The token `__ID__` in markup is replaced by a document-unique prefix per instance, for clipPath ids.
+ *
+ * Characters with a continuous rig (../continuous/) also mark groups in their fixed layers with
+ * data-rig-part="<slot>" (a RigPart name: EarScreenLeft, Nose, …). Only the renderer's control mode
+ * writes their transforms; the swap-driven mode leaves them untouched.
  */
 import type { CanonicalExpression, SwapSlot } from '../../types';
 
