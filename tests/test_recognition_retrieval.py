@@ -11,6 +11,7 @@ from recognition.retrieval import (
     expression_distribution,
     geometric_distances,
     js_distance,
+    js_distances,
     normalised_rank,
     relative_geometry,
 )
@@ -72,3 +73,12 @@ def test_deepexpr_weights_pick_expression_only_geometry_only_or_both():
     assert int(np.argmin(expression_only)) == 0 and int(np.argmin(geometry_only)) == 1
     both = deepexpr_distances(query_e, query_g, db_e, db_g, 0.5, 0.5)
     assert np.all((0 <= both) & (both <= 1)) and np.max(geometry_only) == pytest.approx(1)
+
+
+def test_js_distances_is_js_distance_row_by_row():
+    rng = np.random.default_rng(5)
+    q = expression_distribution(rng.random(9))
+    db = np.stack([expression_distribution(np.where(rng.random(9) < 0.3, 0.0, rng.random(9))) for _ in range(20)])
+    np.testing.assert_allclose(js_distances(q, db), [js_distance(q, row) for row in db], rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="rows have 9 values, the query 4"):
+        js_distances(q[:4], db)

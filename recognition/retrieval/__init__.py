@@ -5,6 +5,7 @@ from .metrics import (  # noqa: F401
     expression_distribution,
     geometric_distances,
     js_distance,
+    js_distances,
     normalised_rank,
     relative_geometry,
 )

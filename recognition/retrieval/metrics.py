@@ -94,3 +94,16 @@ def normalised_rank(distances: Sequence[float] | np.ndarray, relevant: Sequence[
     ranks = np.empty(len(d), dtype=np.int64)
     ranks[order] = np.arange(1, len(d) + 1)
     return float((ranks[rel].sum() - n_rel * (n_rel + 1) / 2) / (len(d) * n_rel))
+
+
+def js_distances(query: np.ndarray, database: np.ndarray) -> np.ndarray:
+    """``js_distance`` of one distribution against every row of a database (N × d), vectorised."""
+    p = np.asarray(query, dtype=np.float64)[None, :]
+    q = np.asarray(database, dtype=np.float64)
+    if q.ndim != 2 or q.shape[1] != p.shape[1]:
+        raise ValueError(f"the database's rows have {q.shape[-1]} values, the query {p.shape[1]}")
+    m = 0.5 * (p + q)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kl_pm = np.sum(np.where(p > 0, p * np.log2(np.where(p > 0, p, 1) / m), 0.0), axis=1)
+        kl_qm = np.sum(np.where(q > 0, q * np.log2(np.where(q > 0, q, 1) / m), 0.0), axis=1)
+    return np.sqrt(np.maximum(0.0, 0.5 * kl_pm + 0.5 * kl_qm))

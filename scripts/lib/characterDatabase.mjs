@@ -44,7 +44,8 @@ export function readManifest(dir) {
   }
 }
 
-async function openPage() {
+/** The built character-db.html in headless Chromium: { page, errors, close }. */
+export async function openDatabasePage() {
   const server = await startStaticServer();
   const browser = await launchChromium();
   try {
@@ -70,7 +71,7 @@ async function openPage() {
  * @param {{ characters?: string[] | null, count?: number, seed?: number, out?: string, force?: boolean, log?: (line: string) => void }} [options]
  */
 export async function generateDatabases({ characters = null, count = DEFAULT_COUNT, seed = DEFAULT_SEED, out = DATABASE_DIR, force = false, log = () => {} } = {}) {
-  const session = await openPage();
+  const session = await openDatabasePage();
   const results = [];
   try {
     const { page } = session;

@@ -15,6 +15,7 @@ import { DATABASE_RENDER_PX, DatabaseRenderer } from '../characters/mesh/stylise
 import { STYLISED_LANDMARK_INDICES } from '../characters/mesh/stylised/landmarks';
 import { STYLISED_DESIGNS } from '../characters/mesh/stylised/stylisedCharacter';
 import { buildHeadData } from '../characters/mesh/stylised/stylisedGeometry';
+import { applyRigMapping, compileRigMapping } from '../characters/mesh/stylised/rig';
 import type { StylisedDesign } from '../characters/mesh/stylised/design';
 import { EQ5_NAMES, geometricEq5 } from '../features/geometry';
 import { MIN_LANDMARKS } from '../features/landmarks';
@@ -107,6 +108,11 @@ export interface CharacterDatabasePage {
   render(id: string, entries: readonly DatabaseEntryPlan[]): Promise<RenderedEntry[]>;
   /** The character at rest, head straight, camera centred: the neutral the geometry is measured from. */
   neutral(id: string): Promise<RenderedEntry>;
+  /**
+   * Today's geometric retargeting of performer frames (blendshape scores by name), rendered at
+   * rest like neutral(): what `npm run eval:retarget` compares perceptual retrieval against.
+   */
+  geometric(id: string, blendshapes: readonly Readonly<Record<string, number>>[]): Promise<RenderedEntry[]>;
 }
 
 const page: CharacterDatabasePage = {
@@ -120,6 +126,14 @@ const page: CharacterDatabasePage = {
     return out;
   },
   neutral: (id) => renderEntry(id, { ...REST, controls: new Array<number>(designOf(id).rig.controlNames.length).fill(0) }),
+  geometric: async (id, blendshapes) => {
+    // The app's default: the character mirrors the performer.
+    const mapping = compileRigMapping(designOf(id).rig);
+    const controls = new Float32Array(mapping.controlCount);
+    const out: RenderedEntry[] = [];
+    for (const bs of blendshapes) out.push(await renderEntry(id, { ...REST, controls: Array.from(applyRigMapping(mapping, bs, controls)) }));
+    return out;
+  },
 };
 
 declare global {
