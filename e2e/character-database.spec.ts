@@ -13,13 +13,13 @@ import { EQ5_NAMES } from '../web/src/features/geometry';
 const readJsonl = (file: string) => fs.readFileSync(file, 'utf8').trim().split('\n').map((l) => JSON.parse(l));
 const eq5 = (name: (typeof EQ5_NAMES)[number]) => EQ5_NAMES.indexOf(name);
 
-test('each stylised character gets a database: key poses labelled by construction, crops framed on the face, the same from the same seed, cached', async ({}, testInfo) => {
+test('each stylised character (mesh and cutout) gets a database: key poses labelled by construction, crops framed on the face, the same from the same seed, cached', async ({}, testInfo) => {
   test.setTimeout(600_000);
   const out = testInfo.outputPath('characters');
   const lines: string[] = [];
   // 56 entries: every expression at every intensity once (28 key poses), then 28 random combinations.
   const first = await generateDatabases({ count: 56, seed: 3, out, log: (l: string) => lines.push(l) });
-  expect(first.map((r: { character: string }) => r.character)).toEqual(['pip', 'grumbold', 'fennick']);
+  expect(first.map((r: { character: string }) => r.character)).toEqual(['pip', 'grumbold', 'fennick', 'fox']);
   expect(first.every((r: { cached: boolean }) => !r.cached)).toBe(true);
   expect(lines.some((l) => /pip: 56\/56 rendered/.test(l))).toBe(true);
 
@@ -36,7 +36,7 @@ test('each stylised character gets a database: key poses labelled by constructio
     expect(entries.filter((e) => e.labelSource !== (e.kind === 'key' ? 'construction' : null)).map((e) => e.index)).toEqual([]);
     expect(entries.filter((e) => e.controls.length !== manifest.controlNames.length || e.landmarks.length !== 2 * manifest.landmarkIndices.length).map((e) => e.index)).toEqual([]);
     // The face sits inside the render and its landmarks inside the crop.
-    expect(entries.filter((e) => !e.landmarks.every((v: number) => v > 0 && v < manifest.renderPx)).map((e) => e.index)).toEqual([]);
+    expect(entries.filter((e) => !e.landmarks.every((v: number, k: number) => v > 0 && v < (k % 2 ? manifest.render.height : manifest.render.width))).map((e) => e.index)).toEqual([]);
     expect(entries.filter((e) => !e.cropLandmarks.every((v: number) => v >= 0 && v <= manifest.crop.size)).map((e) => e.index)).toEqual([]);
     const sizes = new Set(entries.map((e) => {
       const png = PNG.sync.read(fs.readFileSync(path.join(dir, e.crop)));
@@ -76,7 +76,7 @@ test('each stylised character gets a database: key poses labelled by constructio
   expect(fs.readFileSync(path.join(other.dir, 'entries.jsonl'), 'utf8')).not.toBe(fs.readFileSync(path.join(first[0].dir, 'entries.jsonl'), 'utf8'));
 
   // Bad input: a clear message, nothing written.
-  await expect(generateDatabases({ characters: ['nobody'], count: 56, out: testInfo.outputPath('bad') })).rejects.toThrow(/no stylised character "nobody"; expected one of pip, grumbold, fennick/);
+  await expect(generateDatabases({ characters: ['nobody'], count: 56, out: testInfo.outputPath('bad') })).rejects.toThrow(/no stylised character "nobody"; expected one of pip, grumbold, fennick, fox/);
   await expect(generateDatabases({ characters: ['pip'], count: 3, out: testInfo.outputPath('bad') })).rejects.toThrow(/count must be a whole number of at least 7/);
   expect(fs.existsSync(path.join(testInfo.outputPath('bad'), 'pip'))).toBe(false);
 });

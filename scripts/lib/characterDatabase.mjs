@@ -1,4 +1,5 @@
-// A stylised character's expression database (seed 001, issue item 2), rendered in headless
+// A character's expression database (seed 001, issue item 2: the stylised mesh characters and the
+// controllable cutouts), rendered in headless
 // Chromium by the built character-db.html page (web/src/app/characterDatabase.ts) and cached:
 //
 //   .cache/characters/<id>/database.json   what it is: format, version, seed, count, cache key,
@@ -148,7 +149,8 @@ async function generateOne(page, character, { count, seed, out, force, log }) {
       controlNames: character.controlNames,
       landmarkIndices: character.landmarkIndices,
       eq5Names: character.eq5Names,
-      renderPx: desc.renderPx,
+      kind: desc.kind,
+      render: desc.render,
       crop: desc.crop,
       neutral: { landmarks: neutral.landmarks, cropLandmarks: neutral.cropLandmarks, eq5: neutral.eq5 },
       labels,

@@ -1,7 +1,8 @@
 /**
  * The expression-database page (`npm run characters:db`, scripts/lib/characterDatabase.mjs):
- * plans a character's entries (characters/database/plan.ts), renders each with three.js
- * (DatabaseRenderer), and cuts the face crop the human expression network reads — face-api's
+ * plans a character's entries (characters/database/plan.ts), renders each — a stylised mesh
+ * character with three.js (DatabaseRenderer), a controllable cutout from its SVG
+ * (CutoutDatabaseRenderer) — and cuts the face crop the human expression network reads — face-api's
  * 112 px padded box (canonical/faceBox.ts cropPlacement) around the character's face box
  * (characters/database/faceBox.ts) — so human and character images are framed alike. Each entry
  * also carries its landmarks and the eq. 5 measurements the retrieval's geometric term compares.
@@ -15,7 +16,9 @@ import { DATABASE_RENDER_PX, DatabaseRenderer } from '../characters/mesh/stylise
 import { STYLISED_LANDMARK_INDICES } from '../characters/mesh/stylised/landmarks';
 import { STYLISED_DESIGNS } from '../characters/mesh/stylised/stylisedCharacter';
 import { buildHeadData } from '../characters/mesh/stylised/stylisedGeometry';
-import { applyRigMapping, compileRigMapping } from '../characters/mesh/stylised/rig';
+import { applyRigMapping, compileRigMapping, type StylisedRig } from '../characters/mesh/stylised/rig';
+import { CONTROLLABLE_CUTOUTS } from '../characters/cutout';
+import { CutoutDatabaseRenderer, DATABASE_CUTOUT_IDS, cutoutRenderSize } from '../characters/cutout/continuous/databaseRenderer';
 import type { StylisedDesign } from '../characters/mesh/stylised/design';
 import { EQ5_NAMES, geometricEq5 } from '../features/geometry';
 import { MIN_LANDMARKS } from '../features/landmarks';
@@ -38,25 +41,50 @@ const round2 = (v: number) => Math.round(v * 100) / 100;
 
 function designOf(id: string): StylisedDesign {
   const d = STYLISED_DESIGNS.find((x) => x.rig.id === id);
-  if (!d) throw new Error(`no stylised character "${id}"; expected one of ${STYLISED_DESIGNS.map((x) => x.rig.id).join(', ')}`);
+  if (!d) throw new Error(`no stylised mesh character "${id}"`);
   return d;
+}
+
+/** Every character with a database: the stylised mesh characters, then the controllable cutouts. */
+const CHARACTERS: readonly { readonly id: string; readonly kind: 'mesh' | 'cutout'; readonly rig: StylisedRig }[] = [
+  ...STYLISED_DESIGNS.map((d) => ({ id: d.rig.id, kind: 'mesh' as const, rig: d.rig as StylisedRig })),
+  ...CONTROLLABLE_CUTOUTS.filter((c) => DATABASE_CUTOUT_IDS.includes(c.id)).map((c) => ({ id: c.id, kind: 'cutout' as const, rig: c.rig })),
+];
+
+function characterOf(id: string) {
+  const c = CHARACTERS.find((x) => x.id === id);
+  if (!c) throw new Error(`no stylised character "${id}"; expected one of ${CHARACTERS.map((x) => x.id).join(', ')}`);
+  return c;
 }
 
 let margins: Promise<FrameMargins> | null = null;
 const frameMargins = () => (margins ??= loadCanonicalFaceMesh().then((m) => humanFrameMargins(m.positionsCm)));
 
-const renderers = new Map<string, DatabaseRenderer>();
-function rendererFor(id: string): DatabaseRenderer {
-  let r = renderers.get(id);
-  if (!r) {
-    // One WebGL context at a time: browsers cap live contexts.
-    for (const other of renderers.values()) other.dispose();
-    renderers.clear();
-    const design = designOf(id);
-    r = new DatabaseRenderer(design, buildHeadData(design));
-    renderers.set(id, r);
+/** What the page needs of either kind's renderer. */
+interface EntryRenderer {
+  readonly widthPx: number;
+  readonly heightPx: number;
+  readonly canvas: OffscreenCanvas;
+  render(entry: Pick<DatabaseEntryPlan, 'controls' | 'head' | 'gaze' | 'camera'>): Float32Array | Promise<Float32Array>;
+  dispose(): void;
+}
+
+function meshRenderer(id: string): EntryRenderer {
+  const design = designOf(id);
+  const r = new DatabaseRenderer(design, buildHeadData(design));
+  return { widthPx: r.sizePx, heightPx: r.sizePx, canvas: r.canvas, render: (e) => r.render(e), dispose: () => r.dispose() };
+}
+
+let current: { id: string; renderer: EntryRenderer } | null = null;
+function rendererFor(id: string): EntryRenderer {
+  if (current?.id !== id) {
+    // One renderer at a time: browsers cap live WebGL contexts.
+    current?.renderer.dispose();
+    current = null;
+    const renderer = characterOf(id).kind === 'mesh' ? meshRenderer(id) : new CutoutDatabaseRenderer(id);
+    current = { id, renderer };
   }
-  return r;
+  return current.renderer;
 }
 
 const cropCanvas = new OffscreenCanvas(CROP.size, CROP.size);
@@ -70,20 +98,20 @@ async function base64Png(canvas: OffscreenCanvas): Promise<string> {
 }
 
 /** eq. 5 of a character's landmarks, through the very normalisation a human face goes through. */
-function eq5Of(landmarksPx: Float32Array, sizePx: number): number[] | null {
+function eq5Of(landmarksPx: Float32Array, widthPx: number, heightPx: number): number[] | null {
   const points: NormalizedPoint[] = Array.from({ length: MIN_LANDMARKS }, () => ({ x: 0, y: 0, z: 0 }));
   STYLISED_LANDMARK_INDICES.forEach((mp, k) => {
-    points[mp] = { x: landmarksPx[2 * k] / sizePx, y: landmarksPx[2 * k + 1] / sizePx, z: 0 };
+    points[mp] = { x: landmarksPx[2 * k] / widthPx, y: landmarksPx[2 * k + 1] / heightPx, z: 0 };
   });
-  const frame = normalizeFace(points, sizePx, sizePx);
+  const frame = normalizeFace(points, widthPx, heightPx);
   return frame.ok ? Array.from(geometricEq5(frame.landmarksCropPx), (v) => Math.round(v * 1e4) / 1e4) : null;
 }
 
 async function renderEntry(id: string, entry: Pick<DatabaseEntryPlan, 'controls' | 'head' | 'gaze' | 'camera'>): Promise<RenderedEntry> {
   const r = rendererFor(id);
-  const lm = r.render(entry);
+  const lm = await r.render(entry);
   const box = characterFaceBox(lm, await frameMargins());
-  const p = cropPlacement(boxAsLandmarks(box, r.sizePx, r.sizePx), r.sizePx, r.sizePx, CROP.size);
+  const p = cropPlacement(boxAsLandmarks(box, r.widthPx, r.heightPx), r.widthPx, r.heightPx, CROP.size);
   if (!p) throw new Error(`${id}: entry's face box is empty`);
   // face-api's padToSquare pads with black.
   cropCtx.fillStyle = '#000';
@@ -94,14 +122,14 @@ async function renderEntry(id: string, entry: Pick<DatabaseEntryPlan, 'controls'
   const ky = p.dh / p.sh;
   const cropLandmarks: number[] = [];
   for (let k = 0; k < lm.length; k += 2) cropLandmarks.push(round2(p.dx + (lm[k] - p.sx) * kx), round2(p.dy + (lm[k + 1] - p.sy) * ky));
-  return { landmarks: Array.from(lm, round2), cropLandmarks, eq5: eq5Of(lm, r.sizePx), png: await base64Png(cropCanvas) };
+  return { landmarks: Array.from(lm, round2), cropLandmarks, eq5: eq5Of(lm, r.widthPx, r.heightPx), png: await base64Png(cropCanvas) };
 }
 
 const REST: Pick<DatabaseEntryPlan, 'head' | 'gaze' | 'camera'> = { head: { pitchRad: 0, yawRad: 0, rollRad: 0 }, gaze: { x: 0, y: 0 }, camera: { panX: 0, panY: 0, zoom: 1 } };
 
 export interface CharacterDatabasePage {
   ready: boolean;
-  characters(): { id: string; displayName: string; controlNames: readonly string[]; landmarkIndices: readonly number[]; eq5Names: readonly string[] }[];
+  characters(): { id: string; kind: 'mesh' | 'cutout'; displayName: string; controlNames: readonly string[]; landmarkIndices: readonly number[]; eq5Names: readonly string[] }[];
   /** Everything a database depends on, as one JSON text: its hash names the cache. */
   describe(id: string): Promise<string>;
   plan(id: string, seed: number, count: number): DatabaseEntryPlan[];
@@ -117,18 +145,23 @@ export interface CharacterDatabasePage {
 
 const page: CharacterDatabasePage = {
   ready: false,
-  characters: () => STYLISED_DESIGNS.map((d) => ({ id: d.rig.id, displayName: d.rig.displayName, controlNames: d.rig.controlNames, landmarkIndices: STYLISED_LANDMARK_INDICES, eq5Names: EQ5_NAMES })),
-  describe: async (id) => JSON.stringify({ format: DATABASE_FORMAT, version: DATABASE_VERSION, renderPx: DATABASE_RENDER_PX, crop: { size: CROP.size, kind: CROP.crop }, margins: await frameMargins(), design: designOf(id) }),
-  plan: (id, seed, count) => planDatabase(designOf(id).rig, { seed, count }),
+  characters: () => CHARACTERS.map((c) => ({ id: c.id, kind: c.kind, displayName: c.rig.displayName, controlNames: c.rig.controlNames, landmarkIndices: STYLISED_LANDMARK_INDICES, eq5Names: EQ5_NAMES })),
+  describe: async (id) => {
+    const c = characterOf(id);
+    // The cutout's artwork and deformation are code in the built page, which the cache key holds too.
+    const made = c.kind === 'mesh' ? { design: designOf(id), render: { width: DATABASE_RENDER_PX, height: DATABASE_RENDER_PX } } : { rig: c.rig, render: cutoutRenderSize(id) };
+    return JSON.stringify({ format: DATABASE_FORMAT, version: DATABASE_VERSION, kind: c.kind, crop: { size: CROP.size, kind: CROP.crop }, margins: await frameMargins(), ...made });
+  },
+  plan: (id, seed, count) => planDatabase(characterOf(id).rig, { seed, count }),
   render: async (id, entries) => {
     const out: RenderedEntry[] = [];
     for (const e of entries) out.push(await renderEntry(id, e));
     return out;
   },
-  neutral: (id) => renderEntry(id, { ...REST, controls: new Array<number>(designOf(id).rig.controlNames.length).fill(0) }),
+  neutral: (id) => renderEntry(id, { ...REST, controls: new Array<number>(characterOf(id).rig.controlNames.length).fill(0) }),
   geometric: async (id, blendshapes) => {
     // The app's default: the character mirrors the performer.
-    const mapping = compileRigMapping(designOf(id).rig);
+    const mapping = compileRigMapping(characterOf(id).rig);
     const controls = new Float32Array(mapping.controlCount);
     const out: RenderedEntry[] = [];
     for (const bs of blendshapes) out.push(await renderEntry(id, { ...REST, controls: Array.from(applyRigMapping(mapping, bs, controls)) }));
