@@ -47,40 +47,77 @@ class CharacterNetworks:
         return predict(self.cnn, ccnn_inputs(crops_rgb))[0]
 
 
-def _key(dbs: list[CharacterDatabase], seed: int) -> str:
+def _key(dbs: list[CharacterDatabase], seed: int, part: str) -> str:
     code = "".join((Path(__file__).parent / f).read_text() for f in ("networks.py", "models.py"))
-    doc = {"v": MODELS_VERSION, "dbs": [db.manifest["key"] for db in dbs], "seed": seed, "model": hashlib.sha256(MODEL_PATH.read_bytes()).hexdigest(),
+    doc = {"v": MODELS_VERSION, "part": part, "dbs": [db.manifest["key"] for db in dbs], "seed": seed, "model": hashlib.sha256(MODEL_PATH.read_bytes()).hexdigest(),
            "epochs": [HEAD_EPOCHS, CNN_EPOCHS], "code": hashlib.sha256(code.encode()).hexdigest()}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:24]
 
 
-def character_networks(dbs: list[CharacterDatabase], seed: int = 0, cache_dir: Path = DATABASE_DIR / "networks", log=print) -> CharacterNetworks:
-    import torch
-
-    from .networks import CharacterCNN, SharedHead, ccnn_inputs, train_classifier
-
-    path = Path(cache_dir) / f"{_key(dbs, seed)}.pt"
-    head, cnn = SharedHead(), CharacterCNN()
-    if path.is_file():
-        state = torch.load(path, weights_only=False)
-        head.load_state_dict(state["head"])
-        cnn.load_state_dict(state["cnn"])
-        return CharacterNetworks(head.eval(), state["mean"], state["std"], cnn.eval())
-    feats, labels, images = [], [], []
+def _key_poses(dbs: list[CharacterDatabase]):
     for db in dbs:
         y = db.label_indices()
         key = np.flatnonzero(y >= 0)
-        feats.append(hcnn_outputs(db, log=log)[0][key])
-        labels.append(y[key])
-        images.append(ccnn_inputs(db.crops(key)))
-    x, y = np.concatenate(feats), np.concatenate(labels)
+        yield db, key, y[key]
+
+
+def shared_head(dbs: list[CharacterDatabase], seed: int = 0, cache_dir: Path = DATABASE_DIR / "networks", log=print):
+    """(head, mean, std): the shared network trained on `dbs`' key poses (cached)."""
+    import torch
+
+    from .networks import SharedHead, train_classifier
+
+    path = Path(cache_dir) / f"head-{_key(dbs, seed, 'head')}.pt"
+    head = SharedHead()
+    if path.is_file():
+        state = torch.load(path, weights_only=False)
+        head.load_state_dict(state["head"])
+        return head.eval(), state["mean"], state["std"]
+    parts = list(_key_poses(dbs))
+    x = np.concatenate([hcnn_outputs(db, log=log)[0][key] for db, key, _ in parts])
+    y = np.concatenate([labels for _, _, labels in parts])
     mean, std = x.mean(0), x.std(0) + 1e-6
     log(f"training the shared network on {len(y)} key poses of {', '.join(db.character for db in dbs)}")
     train_classifier(head, (x - mean) / std, y, epochs=HEAD_EPOCHS, seed=seed)
-    log("training the character CNN")
-    train_classifier(cnn, np.concatenate(images), y, epochs=CNN_EPOCHS, seed=seed)
+    _save(path, {"head": head.state_dict(), "mean": mean, "std": std})
+    return head.eval(), mean, std
+
+
+def character_cnn(dbs: list[CharacterDatabase], seed: int = 0, cache_dir: Path = DATABASE_DIR / "networks", log=print):
+    """The character CNN trained on `dbs`' key poses (cached)."""
+    import torch
+
+    from .networks import CharacterCNN, ccnn_inputs, train_classifier
+
+    path = Path(cache_dir) / f"cnn-{_key(dbs, seed, 'cnn')}.pt"
+    cnn = CharacterCNN()
+    if path.is_file():
+        cnn.load_state_dict(torch.load(path, weights_only=False)["cnn"])
+        return cnn.eval()
+    parts = list(_key_poses(dbs))
+    images = np.concatenate([ccnn_inputs(db.crops(key)) for db, key, _ in parts])
+    y = np.concatenate([labels for _, _, labels in parts])
+    log(f"training the character CNN on {len(y)} key poses")
+    train_classifier(cnn, images, y, epochs=CNN_EPOCHS, seed=seed)
+    _save(path, {"cnn": cnn.state_dict()})
+    return cnn.eval()
+
+
+def _save(path: Path, state: dict) -> None:
+    import torch
+
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")
-    torch.save({"head": head.state_dict(), "cnn": cnn.state_dict(), "mean": mean, "std": std}, tmp)
+    torch.save(state, tmp)
     tmp.replace(path)
-    return CharacterNetworks(head.eval(), mean, std, cnn.eval())
+
+
+def character_networks(dbs: list[CharacterDatabase], seed: int = 0, cache_dir: Path = DATABASE_DIR / "networks", log=print) -> CharacterNetworks:
+    head, mean, std = shared_head(dbs, seed, cache_dir, log)
+    return CharacterNetworks(head, mean, std, character_cnn(dbs, seed, cache_dir, log))
+
+
+def head_only(dbs: list[CharacterDatabase], seed: int = 0, cache_dir: Path = DATABASE_DIR / "networks", log=print) -> CharacterNetworks:
+    """The shared network alone (no character CNN): for features of a character it was not trained on."""
+    head, mean, std = shared_head(dbs, seed, cache_dir, log)
+    return CharacterNetworks(head, mean, std, None)

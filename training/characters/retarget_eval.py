@@ -21,7 +21,8 @@ Scoring (DESIGN §7; recognition/retrieval/metrics.py):
     expression (relevant = key poses labelled that expression, the part of the database whose
     labels hold by construction), for geometry only (α 0, β 1), expression only (1, 0) and
     DeepExpr (α, β) — α, β chosen by the same score on the *other* characters (each one's key
-    poses queried against another's), never on human faces;
+    poses queried, through a shared network trained without it, against another's), never on
+    human faces;
   * fidelity: the share of query frames whose retargeted character the character CNN reads as the
     query's label — the render of the geometric mapping, and the database entry perceptual
     retrieval picks (the nearest by DeepExpr's φ over the whole database).
@@ -132,14 +133,21 @@ def character_side(db, nets, keys_only: bool, kind: str = "fc6") -> tuple[Side, 
     return Side(expr, geo, [db.labels[i] for i in idx]), idx
 
 
-def choose_weights(others: list, nets, kind: str = "fc6", seed: int = 0, log=print) -> tuple[float, float, dict]:
-    """α (β = 1 − α) with the best mean retrieval score between the other characters."""
+def choose_weights(others: list, nets, kind: str = "fc6", seed: int = 0, heads=None, log=print) -> tuple[float, float, dict]:
+    """α (β = 1 − α) with the best mean retrieval score between the other characters.
+
+    Each query character is seen through a shared network trained without it (``heads`` maps a
+    character to such networks), the database character through ``nets``: at run time the human
+    side is a face the character networks never saw, so the tuning must not give the expression
+    term an in-sample advantage the human frames will not have.
+    """
     if len(others) < 2:
         raise RetargetEvalError("choosing α, β needs two other characters' databases (npm run characters:db)")
     sides = [character_side(db, nets, True, kind)[0] for db in others]
+    queries = [character_side(db, heads[db.character] if heads else nets, True, kind)[0] for db in others]
     rng = np.random.default_rng(seed)
     totals = {a: [] for a in ALPHAS}
-    for qi, q in enumerate(sides):
+    for qi, q in enumerate(queries):
         pick = rng.choice(len(q.labels), size=min(TUNE_QUERIES, len(q.labels)), replace=False)
         for di, d in enumerate(sides):
             if di == qi:
@@ -158,7 +166,7 @@ def choose_weights(others: list, nets, kind: str = "fc6", seed: int = 0, log=pri
 def score(queries: list[dict], character: str, geometric_dir: Path, root: Path = DATABASE_DIR, seed: int = 0, log=print) -> dict:
     from PIL import Image
 
-    from .models import character_networks
+    from .models import character_networks, head_only
 
     names = sorted(p.name for p in root.iterdir() if (p / "database.json").is_file())
     if character not in names:
@@ -184,9 +192,10 @@ def score(queries: list[dict], character: str, geometric_dir: Path, root: Path =
     geometric_reads = np.array([CANONICAL_LABELS[i] for i in nets.read_crops(geometric_crops).argmax(1)])
 
     others = [dbs[n] for n in names if n != character]
+    heads = {o.character: head_only([dbs[n] for n in names if n != o.character], seed=seed, cache_dir=root / "networks", log=log) for o in others} if len(others) >= 2 else None
     results = {}
     for kind in FEATURE_KINDS:
-        alpha, beta, tuning = choose_weights(others, nets, kind, seed=seed, log=log)
+        alpha, beta, tuning = choose_weights(others, nets, kind, seed=seed, heads=heads, log=log)
         keys = character_side(db, nets, True, kind)[0]
         whole = character_side(db, nets, False, kind)[0]
         if kind == "fc6":

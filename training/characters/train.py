@@ -1,6 +1,6 @@
 """Train and measure seed 001's character networks on the rendered databases (issue item 5).
 
-    python -m training.characters.train [--characters pip,grumbold,fennick] [--seed 0]
+    python -m training.characters.train [--characters pip,grumbold,fennick,fox] [--seed 0]
         [--head-epochs 60] [--cnn-epochs 10] [--json runs/characters/report.json]
 
 (after `npm run characters:db`). For the shared network (SharedHead over face-api's kept conv
@@ -144,14 +144,17 @@ def print_report(r: dict, out=sys.stdout) -> None:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m training.characters.train", description=__doc__.split("\n\n")[0])
-    p.add_argument("--characters", default="pip,grumbold,fennick")
+    p.add_argument("--characters", default=None, help="comma list (default: every database in --databases)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--head-epochs", type=int, default=60)
     p.add_argument("--cnn-epochs", type=int, default=10)
     p.add_argument("--json", type=Path, default=None)
     p.add_argument("--databases", type=Path, default=DATABASE_DIR, help="folder holding <character>/database.json")
     a = p.parse_args(argv)
-    chars = [c for c in a.characters.split(",") if c]
+    chars = [c for c in a.characters.split(",") if c] if a.characters else sorted(d.name for d in a.databases.iterdir() if (d / "database.json").is_file()) if a.databases.is_dir() else []
+    if not chars:
+        print(f"training.characters.train: no expression database in {a.databases}; make them with npm run characters:db", file=sys.stderr)
+        return 2
     try:
         report = run(chars, seed=a.seed, head_epochs=a.head_epochs, cnn_epochs=a.cnn_epochs, root=a.databases)
     except DatabaseError as e:
