@@ -15,7 +15,7 @@ Image = pytest.importorskip("PIL.Image")
 
 from recognition.canonical.labels import CANONICAL_LABELS  # noqa: E402
 from training.characters import retarget_eval as rt  # noqa: E402
-from training.characters.database import DatabaseError, load_database  # noqa: E402
+from training.characters.database import DatabaseError, database_names, load_database  # noqa: E402
 from training.characters.train import run as train_run  # noqa: E402
 
 EQ5 = 10
@@ -78,6 +78,14 @@ def test_a_broken_database_says_what_is_wrong_and_how_to_remake_it(tmp_path, bre
     breakage(d)
     with pytest.raises(DatabaseError, match=message):
         load_database(d)
+
+
+def test_only_finished_databases_are_listed(tmp_path):
+    make_database(tmp_path, "toon")
+    make_database(tmp_path, ".toon-half")  # what an interrupted run leaves before its rename
+    (tmp_path / "networks").mkdir()
+    assert database_names(tmp_path) == ["toon"]
+    assert database_names(tmp_path / "absent") == []
 
 
 def test_an_unreadable_crop_is_reported_by_file(tmp_path):

@@ -28,6 +28,14 @@ class DatabaseError(ValueError):
     pass
 
 
+def database_names(root: Path) -> list[str]:
+    """The characters with a database in `root` (not the hidden folders a run writes into first)."""
+    root = Path(root)
+    if not root.is_dir():
+        return []
+    return sorted(d.name for d in root.iterdir() if not d.name.startswith(".") and (d / "database.json").is_file())
+
+
 @dataclass
 class CharacterDatabase:
     character: str

@@ -41,7 +41,7 @@ from recognition.canonical.labels import CANONICAL_LABELS
 from recognition.evaluation.manifest import ManifestError, parse_manifest
 from recognition.retrieval.metrics import expression_distribution, geometric_distances, js_distances, normalised_rank, relative_geometry
 
-from .database import DATABASE_DIR, DatabaseError, load_database
+from .database import DATABASE_DIR, DatabaseError, database_names, load_database
 
 VIDEO_STEP = 5
 ALPHAS = tuple(round(0.1 * i, 1) for i in range(11))
@@ -168,7 +168,7 @@ def score(queries: list[dict], character: str, geometric_dir: Path, root: Path =
 
     from .models import character_networks, head_only
 
-    names = sorted(p.name for p in root.iterdir() if (p / "database.json").is_file())
+    names = database_names(root)
     if character not in names:
         raise RetargetEvalError(f"no expression database for {character!r} in {root} (have: {', '.join(names) or 'none'}); make it with npm run characters:db -- --character {character}")
     dbs = {n: load_database(root / n) for n in names}

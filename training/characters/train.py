@@ -24,7 +24,7 @@ import numpy as np
 
 from recognition.canonical.labels import CANONICAL_LABELS
 
-from .database import DATABASE_DIR, DatabaseError, load_database
+from .database import DATABASE_DIR, DatabaseError, database_names, load_database
 from .features import hcnn_outputs
 
 FACEAPI_LABELS = ("neutral", "joy", "sadness", "anger", "fear", "disgust", "surprise")
@@ -151,7 +151,7 @@ def main(argv=None) -> int:
     p.add_argument("--json", type=Path, default=None)
     p.add_argument("--databases", type=Path, default=DATABASE_DIR, help="folder holding <character>/database.json")
     a = p.parse_args(argv)
-    chars = [c for c in a.characters.split(",") if c] if a.characters else sorted(d.name for d in a.databases.iterdir() if (d / "database.json").is_file()) if a.databases.is_dir() else []
+    chars = [c for c in a.characters.split(",") if c] if a.characters else database_names(a.databases)
     if not chars:
         print(f"training.characters.train: no expression database in {a.databases}; make them with npm run characters:db", file=sys.stderr)
         return 2
