@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .retrieval.metrics import deepexpr_distances, expression_distribution, geometric_distances, js_distance, normalised_rank, relative_geometry
+from .retrieval.metrics import deepexpr_distances, expression_distribution, geometric_distances, geometry_scale, js_distance, normalised_rank, relative_geometry, scaled_geometry
 from .vectors_file import render, vectors_main
 
 FORMAT = "mimic.retrieval-vectors"
@@ -56,6 +56,8 @@ def _expect(query: dict[str, Any], database: list[dict[str, Any]]) -> dict[str, 
         "js": [r9(js_distance(qp, row)) for row in dp],
         "relativeQuery": [r9(x) for x in qg],
         "geometric": [r9(x) for x in geometric_distances(qg, dg)],
+        "geometryScale": [r9(x) for x in geometry_scale(dg)],
+        "scaledGeometric": [r9(x) for x in geometric_distances(scaled_geometry(qg, geometry_scale(dg)), scaled_geometry(dg, geometry_scale(dg)))],
         "runs": runs,
     }
 

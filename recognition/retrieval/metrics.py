@@ -4,6 +4,9 @@
   1) and are compared by the Jensen–Shannon distance: sqrt of the JS divergence in bits, in [0, 1].
 - Geometry: each side's eq. 5 measurements relative to its own neutral, (x − x_neutral) / x_neutral,
   so a character with a huge mouth and a human with a small one compare by how much each moved;
+  each measurement is then divided by how much it varies over the character's database
+  (``geometry_scale``: a diagonal Mahalanobis distance fitted on the database alone), so the lip
+  heights, whose relative changes run ten times those of the brows, do not drown the other nine;
   the distance is the root mean square of the difference.
 - φ = α · JS + β · geometric distance ÷ its largest value over the database for this query (so both
   terms lie in [0, 1] and α, β weigh like against like).
@@ -49,6 +52,21 @@ def relative_geometry(values: Sequence[float] | np.ndarray, neutral: Sequence[fl
     if x.shape != n.shape:
         raise ValueError(f"measurements and neutral differ in length: {x.shape[0]} and {n.shape[0]}")
     return (x - n) / np.maximum(np.abs(n), MIN_NEUTRAL)
+
+
+# A measurement the database never moves counts as varying by 1 % (not 0: no division by zero).
+MIN_GEOMETRY_SCALE = 1e-2
+
+
+def geometry_scale(database_geometry: np.ndarray) -> np.ndarray:
+    """Per measurement, its standard deviation over the database's relative geometry (N × m), at least MIN_GEOMETRY_SCALE."""
+    g = np.asarray(database_geometry, dtype=np.float64)
+    return np.maximum(g.std(axis=0), MIN_GEOMETRY_SCALE)
+
+
+def scaled_geometry(geometry: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Relative geometry (m, or N × m) in units of the database's spread: what geometric_distances compares."""
+    return np.asarray(geometry, dtype=np.float64) / np.asarray(scale, dtype=np.float64)
 
 
 def geometric_distances(query: np.ndarray, database: np.ndarray) -> np.ndarray:

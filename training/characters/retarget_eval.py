@@ -25,7 +25,8 @@ Scoring (DESIGN §7; recognition/retrieval/metrics.py):
     human faces;
   * fidelity: the share of query frames whose retargeted character the character CNN reads as the
     query's label — the render of the geometric mapping, and the database entry perceptual
-    retrieval picks (the nearest by DeepExpr's φ over the whole database).
+    retrieval picks (the nearest by DeepExpr's φ among the key poses and the user's relabelled
+    entries, as the app retrieves: rig/retarget.ts).
 """
 
 from __future__ import annotations
@@ -37,9 +38,10 @@ from pathlib import Path
 
 import numpy as np
 
+from common.character_labels import LabelsError
 from recognition.canonical.labels import CANONICAL_LABELS
 from recognition.evaluation.manifest import ManifestError, parse_manifest
-from recognition.retrieval.metrics import expression_distribution, geometric_distances, js_distances, normalised_rank, relative_geometry
+from recognition.retrieval.metrics import expression_distribution, geometric_distances, geometry_scale, js_distances, normalised_rank, relative_geometry, scaled_geometry
 
 from .database import DATABASE_DIR, DatabaseError, database_names, load_database
 
@@ -103,15 +105,25 @@ def _phi(js: np.ndarray, geo: np.ndarray, alpha: float, beta: float) -> np.ndarr
 
 
 class Side:
-    """A set of faces for retrieval: expression distributions, relative geometry, labels."""
+    """A set of faces for retrieval: expression distributions, relative geometry, labels.
 
-    def __init__(self, expressions: np.ndarray, geometry: np.ndarray, labels: list[str | None]):
+    Geometry is compared in units of the database's spread (``scale``, metrics.geometry_scale of
+    the character's whole database: fitted on the database alone, as the app does); a subset keeps
+    its parent's scale, so the key poses are measured exactly as in the whole database.
+    """
+
+    def __init__(self, expressions: np.ndarray, geometry: np.ndarray, labels: list[str | None], scale: np.ndarray | None = None):
         self.expressions = expressions
         self.geometry = geometry
+        self.scale = geometry_scale(geometry) if scale is None else scale
+        self.scaled = scaled_geometry(geometry, self.scale)
         self.labels = np.array([x if x is not None else "" for x in labels])
 
     def distances(self, expression: np.ndarray, geometry: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return js_distances(expression, self.expressions), geometric_distances(geometry, self.geometry)
+        return js_distances(expression, self.expressions), geometric_distances(scaled_geometry(geometry, self.scale), self.scaled)
+
+    def subset(self, mask: np.ndarray) -> Side:
+        return Side(self.expressions[mask], self.geometry[mask], list(self.labels[mask]), self.scale)
 
 
 #: What "expression feature" means: the shared network's FC6 for both sides (the seed's choice), or
@@ -120,17 +132,22 @@ class Side:
 FEATURE_KINDS = ("fc6", "posterior")
 
 
-def character_side(db, nets, keys_only: bool, kind: str = "fc6") -> tuple[Side, np.ndarray]:
+def character_sides(db, nets, kind: str = "fc6") -> tuple[Side, np.ndarray, Side]:
+    """(every entry whose eq. 5 is defined, their database indices, the key poses among them): the
+    shared network run once over the database, the key poses a subset of the same rows."""
     from .features import hcnn_outputs
 
-    ok = ~np.isnan(db.eq5).any(1)
-    if keys_only:
-        ok &= db.label_indices() >= 0
-    idx = np.flatnonzero(ok)
+    idx = np.flatnonzero(~np.isnan(db.eq5).any(1))
     features = hcnn_outputs(db)[0][idx]
     expr = _distributions(nets.expression_features(features) if kind == "fc6" else nets.shared_probabilities(features))
     geo = np.stack([relative_geometry(v, db.neutral_eq5) for v in db.eq5[idx]])
-    return Side(expr, geo, [db.labels[i] for i in idx]), idx
+    whole = Side(expr, geo, [db.labels[i] for i in idx])
+    return whole, idx, whole.subset(db.label_indices()[idx] >= 0)
+
+
+def character_side(db, nets, keys_only: bool, kind: str = "fc6") -> tuple[Side, np.ndarray]:
+    whole, idx, keys = character_sides(db, nets, kind)
+    return (keys, idx[db.label_indices()[idx] >= 0]) if keys_only else (whole, idx)
 
 
 def choose_weights(others: list, nets, kind: str = "fc6", seed: int = 0, heads=None, log=print) -> tuple[float, float, dict]:
@@ -163,20 +180,40 @@ def choose_weights(others: list, nets, kind: str = "fc6", seed: int = 0, heads=N
     return best, round(1 - best, 1), {str(a): round(m, 4) for a, m in means.items()}
 
 
-def score(queries: list[dict], character: str, geometric_dir: Path, root: Path = DATABASE_DIR, seed: int = 0, log=print) -> dict:
+def tuning_heads(character: str, dbs: dict, seed: int = 0, cache_dir: Path = DATABASE_DIR / "networks", relabels=None, log=print) -> dict | None:
+    """For each character but `character`, the shared network trained on every database in `dbs`
+    except that one (choose_weights' query side); None when fewer than two others exist."""
+    from .models import head_only
+
+    names = list(dbs)
+    others = [n for n in names if n != character]
+    if len(others) < 2:
+        return None
+    return {o: head_only([dbs[n] for n in names if n != o], seed=seed, cache_dir=cache_dir, log=log, relabels=relabels) for o in others}
+
+
+def score(queries: list[dict], character: str, geometric_dir: Path, root: Path = DATABASE_DIR, seed: int = 0, log=print,
+          data_dir: Path | None = None) -> dict:
+    """The report of one character; the networks train on the key poses and the user's relabels in
+    ``data_dir`` (default: the data folder)."""
     from PIL import Image
 
-    from .models import character_networks, head_only
+    from .models import applied_relabels, character_networks
 
     names = database_names(root)
     if character not in names:
         raise RetargetEvalError(f"no expression database for {character!r} in {root} (have: {', '.join(names) or 'none'}); make it with npm run characters:db -- --character {character}")
     dbs = {n: load_database(root / n) for n in names}
-    nets = character_networks([dbs[n] for n in names], seed=seed, cache_dir=root / "networks", log=log)
+    relabels = applied_relabels(list(dbs.values()), data_dir=data_dir)
+    nets = character_networks([dbs[n] for n in names], seed=seed, cache_dir=root / "networks", log=log, relabels=relabels)
     db = dbs[character]
     if any(q.get("probabilities") is None for q in queries):
         raise RetargetEvalError("a query frame has no canonical probabilities: analyse with the face-expression network (the cnn block)")
-    whole_idx = character_side(db, nets, False)[1]
+    # Each side once per feature kind: every entry with eq. 5, and its key poses as a subset of it.
+    sides = {kind: character_sides(db, nets, kind) for kind in FEATURE_KINDS}
+    whole_idx = sides["fc6"][1]
+    # What the app retrieves from (rig/retarget.ts createRetriever): key poses and the user's relabels, not network-only labels.
+    trusted = (db.label_indices()[whole_idx] >= 0) | np.isin(whole_idx, list(relabels.get(character, {})))
     reads = nets.read_crops(db.crops(whole_idx)).argmax(1)
     entry_label = np.array([CANONICAL_LABELS[i] for i in reads])
 
@@ -192,24 +229,23 @@ def score(queries: list[dict], character: str, geometric_dir: Path, root: Path =
     geometric_reads = np.array([CANONICAL_LABELS[i] for i in nets.read_crops(geometric_crops).argmax(1)])
 
     others = [dbs[n] for n in names if n != character]
-    heads = {o.character: head_only([dbs[n] for n in names if n != o.character], seed=seed, cache_dir=root / "networks", log=log) for o in others} if len(others) >= 2 else None
+    heads = tuning_heads(character, dbs, seed=seed, cache_dir=root / "networks", relabels=relabels, log=log)
     results = {}
     for kind in FEATURE_KINDS:
         alpha, beta, tuning = choose_weights(others, nets, kind, seed=seed, heads=heads, log=log)
-        keys = character_side(db, nets, True, kind)[0]
-        whole = character_side(db, nets, False, kind)[0]
+        whole, _, keys = sides[kind]
         if kind == "fc6":
             human_expr = _distributions(nets.expression_features(np.array([q["cnn"] for q in queries], np.float32)))
         else:
             human_expr = _distributions(np.array([q["probabilities"] for q in queries], np.float64))
-        rows = _rows(queries, keys, whole, whole_idx, human_expr, human_geo, alpha, beta, entry_label, geometric_reads, character)
+        rows = _rows(queries, keys, whole, whole_idx, human_expr, human_geo, alpha, beta, entry_label, geometric_reads, character, trusted)
         results[kind] = {"alpha": alpha, "beta": beta, "alpha_tuning": tuning, **_summaries(rows)}
     main = results["fc6"]
     return {"character": character, "expression_feature": "fc6", **main, "subjects": subjects,
             "variants": {k: v for k, v in results.items() if k != "fc6"}}
 
 
-def _rows(queries, keys, whole, whole_idx, human_expr, human_geo, alpha, beta, entry_label, geometric_reads, character) -> list[dict]:
+def _rows(queries, keys, whole, whole_idx, human_expr, human_geo, alpha, beta, entry_label, geometric_reads, character, trusted) -> list[dict]:
     rows = []
     for i, q in enumerate(queries):
         js, geo = keys.distances(human_expr[i], human_geo[i])
@@ -217,7 +253,8 @@ def _rows(queries, keys, whole, whole_idx, human_expr, human_geo, alpha, beta, e
         if not rel.any():
             raise RetargetEvalError(f"{character}'s database has no key pose labelled {q['label']}")
         wjs, wgeo = whole.distances(human_expr[i], human_geo[i])
-        picked = int(np.argmin(_phi(wjs, wgeo, alpha, beta)))
+        phi = _phi(wjs[trusted], wgeo[trusted], alpha, beta)
+        picked = int(np.flatnonzero(trusted)[int(np.argmin(phi))])
         rows.append({
             "label": q["label"],
             "geometric": normalised_rank(_phi(js, geo, 0.0, 1.0), rel),
@@ -273,6 +310,7 @@ def main(argv=None) -> int:
     c.add_argument("--geometric", type=Path, required=True)
     c.add_argument("--databases", type=Path, default=DATABASE_DIR)
     c.add_argument("--json", type=Path, default=None)
+    c.add_argument("--data-dir", type=Path, default=None, help="data folder holding the user's relabels (default: MIMIC_DATA_DIR or data)")
     args = p.parse_args(argv)
     try:
         if args.step == "plan":
@@ -280,12 +318,13 @@ def main(argv=None) -> int:
         elif args.step == "prepare":
             args.out.write_text(json.dumps(prepare(args.manifest, json.loads(args.analyses.read_text()))))
         else:
-            r = score(json.loads(args.queries.read_text()), args.character, args.geometric, root=args.databases, log=lambda s: print(s, file=sys.stderr))
+            r = score(json.loads(args.queries.read_text()), args.character, args.geometric, root=args.databases, log=lambda s: print(s, file=sys.stderr),
+                      data_dir=args.data_dir)
             print_report(r)
             if args.json:
                 args.json.parent.mkdir(parents=True, exist_ok=True)
                 args.json.write_text(json.dumps(r, indent=2) + "\n")
-    except (RetargetEvalError, DatabaseError) as e:
+    except (RetargetEvalError, DatabaseError, LabelsError) as e:
         print(f"eval:retarget: {e}", file=sys.stderr)
         return 2
     return 0
