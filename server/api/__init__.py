@@ -18,6 +18,7 @@ from server.api import expressions, health, training
 from server.api import face_data
 from server.api import canonical_models
 from server.api import takes
+from server.api import characters
 from server.api.errors import BodyLimitMiddleware, http_error_handler, validation_error_handler
 
 
@@ -45,6 +46,7 @@ def create_api() -> FastAPI:
     api.include_router(face_data.router)
     api.include_router(canonical_models.router)
     api.include_router(takes.router)
+    api.include_router(characters.router)
     api.add_exception_handler(RequestValidationError, validation_error_handler)
     api.add_exception_handler(StarletteHTTPException, http_error_handler)
     api.add_middleware(BodyLimitMiddleware)

@@ -135,8 +135,46 @@ class TakeHeadPose(_Part):
     translationCm: Annotated[_number_list(3), Field(json_schema_extra={"prefixItems": [{"type": "number"}] * 3})]
 
 
+def _absent_if_none(v: Any) -> bool:
+    return v is None
+
+
+def _absent_not_null(schema: dict[str, Any]) -> None:
+    for prop in schema["properties"].values():
+        if prop.get("default", 0) is None:
+            prop.pop("default")  # absent, not null
+
+
+RETARGET_LABEL_SOURCES = ("construction", "network", "user")
+#: Stylised rigs have 12-30 controls (web/src/characters/mesh/stylised/rig.ts); room for a user's character.
+MAX_RETARGET_CONTROLS = 64
+
+
+def _unit_controls(v: Any) -> Any:
+    if isinstance(v, list) and any(_is_number(x) and not 0 <= x <= 1 for x in v):
+        raise PydanticCustomError("control_range", "must hold control values in [0, 1]", {})
+    return v
+
+
+class TakeRetarget(_Part):
+    """The pose perceptual retargeting (seed 001) chose for one character: a database entry and its controls."""
+
+    characterId: Annotated[str, Field(min_length=1, max_length=MAX_LABEL_CHARS, pattern=r"\S"), BeforeValidator(_not_blank)]
+    mode: Literal["perceptual", "blend"]
+    entry: Annotated[WholeNumber, Field(description="The database entry (line of the character's entries.jsonl).")]
+    label: Literal[CANONICAL_LABELS]  # type: ignore[valid-type]
+    labelSource: Literal[RETARGET_LABEL_SOURCES]  # type: ignore[valid-type]
+    controls: Annotated[
+        list[Number], Field(min_length=1, max_length=MAX_RETARGET_CONTROLS, description="The character's controls in rig order, each in [0, 1]."), BeforeValidator(_unit_controls)
+    ]  # fmt: skip
+    expressionUsed: Annotated[bool, Field(description="Whether the expression term took part (false: geometry only).")]
+
+
 class TakeRig(_Part):
     """RigFrame's scalar channels (web/src/rig/rigFrame.ts), without its time, landmarksScreen and blendshapes."""
+
+    # retarget is absent in geometric mode: optional, never null.
+    model_config = ConfigDict(extra="ignore", strict=True, json_schema_serialization_defaults_required=False, json_schema_extra=_absent_not_null)
 
     faceFound: bool
     headOffsetX: Number
@@ -161,16 +199,7 @@ class TakeRig(_Part):
     browRaiseScreenRight: Number
     sourceAspect: Number
     mirrored: bool
-
-
-def _absent_if_none(v: Any) -> bool:
-    return v is None
-
-
-def _absent_not_null(schema: dict[str, Any]) -> None:
-    for prop in schema["properties"].values():
-        if prop.get("default", 0) is None:
-            prop.pop("default")  # absent, not null
+    retarget: Annotated[TakeRetarget, Field(exclude_if=_absent_if_none, description="Perceptual retargeting's pose, when a retrieval mode was on.")] = None  # type: ignore[assignment]
 
 
 class TakeFeatures(_Part):

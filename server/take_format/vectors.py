@@ -41,8 +41,11 @@ def _vector_frame(i: int, labels: list[str]) -> dict[str, Any]:
     face = i != 2  # frame 2: the face was lost
     t = [0, 33.333, 66.667, 100.001][i]
     wave = lambda k, scale=1.0: round(scale * math.sin(0.37 * k + 1.1 * i) * 0.5 + 0.5, 5)  # noqa: E731
-    rig = {key: (i % 2 == 0) if key in RIG_BOOLEANS else round(0.1 * i + 0.01 * n, 5) for n, key in enumerate(RIG_KEYS)}
+    channels = [k for k in RIG_KEYS if k != "retarget"]  # the optional pose is set below
+    rig = {key: (i % 2 == 0) if key in RIG_BOOLEANS else round(0.1 * i + 0.01 * n, 5) for n, key in enumerate(channels)}
     rig["faceFound"] = face
+    if i == 3:  # frame 3: perceptual retargeting was on (seed 001)
+        rig["retarget"] = {"characterId": "pip", "mode": "blend", "entry": 1234, "label": "surprise", "labelSource": "network", "controls": [0, 0.25, 1, 0.33333], "expressionUsed": False}
     posterior = [0.7, 0.2, 0.1] if i < 2 else [0.05, 0.9, 0.05]
     return {
         "tMs": t,
@@ -116,6 +119,8 @@ INVALID_VARIANTS: list[dict[str, Any]] = [
     {"name": "first frame not at 0", "set": [["frames", 0, "tMs"], 5], "error": "the first frame must be at 0 ms"},
     {"name": "face false with landmarks", "set": [["frames", 0, "face"], False], "error": "frame 0: face is false but landmarks are given"},
     {"name": "rig channel missing", "delete": ["frames", 1, "rig", "jawOpen"], "error": "frame 1: rig.jawOpen is missing"},
+    {"name": "unknown retarget mode", "set": [["frames", 3, "rig", "retarget", "mode"], "magic"], "error": "frame 3: rig.retarget.mode must be one of perceptual, blend"},
+    {"name": "retarget without controls", "delete": ["frames", 3, "rig", "retarget", "controls"], "error": "frame 3: rig.retarget.controls is missing"},
     {"name": "posterior of wrong length", "set": [["frames", 0, "posterior"], [1]], "error": "frame 0: posterior has 1 values; expected 3"},
     {"name": "label not the recognizer's", "set": [["frames", 0, "label"], "smile"], "error": "frame 0: label \"smile\" is not one of the recognizer's labels"},
     {"name": "canonical of 6", "set": [["frames", 0, "canonical", "probabilities"], [0] * 6], "error": "frame 0: canonical.probabilities has 6 values; expected 7"},

@@ -17,6 +17,8 @@ export type ModelInfo = Schemas['ModelPublic'];
 export type ModelDocument = Schemas['ExpressionModelDocument'];
 export type SetExport = Schemas['ExpressionSetExport'];
 export type CanonicalModelList = Schemas['CanonicalModelList'];
+export type CharacterLabels = Schemas['CharacterLabelsDocument'];
+export type CharacterLabelsUpdate = Schemas['CharacterLabelsUpdate'];
 
 export class ApiError extends Error {
   constructor(
@@ -110,6 +112,11 @@ export const api = {
   jobEventsUrl: (jobId: number) => apiUrl('/jobs/{jobId}/events', { jobId }),
   /** User-trained canonical networks in the data folder, and the files that cannot be used. */
   listCanonicalModels: () => call<CanonicalModelList>('GET', apiUrl('/canonical-models'), 'Listing canonical models'),
+  /** The user's relabels of a character's expression database (empty before the first save). */
+  getCharacterLabels: (character: string) =>
+    call<CharacterLabels>('GET', apiUrl('/characters/{character}/labels', { character }), 'Loading the stored relabels'),
+  putCharacterLabels: (character: string, body: CharacterLabelsUpdate) =>
+    call<CharacterLabels>('PUT', apiUrl('/characters/{character}/labels', { character }), 'Saving the relabels', body),
 };
 
 const FINAL_STATUSES: readonly TrainingJob['status'][] = ['succeeded', 'failed'];

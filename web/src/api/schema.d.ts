@@ -40,6 +40,30 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/characters/{character}/labels": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Get Character Labels
+         * @description The user's relabels of the character's database (an empty document when there are none).
+         */
+        get: operations["getCharacterLabels"];
+        /**
+         * Put Character Labels
+         * @description Store the relabels (replacing the file whole, atomically: a failed save keeps the previous file).
+         */
+        put: operations["putCharacterLabels"];
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/expressions/{expressionId}": {
         parameters: {
             query?: never;
@@ -745,6 +769,61 @@ export interface components {
             sha256: string;
             /** Url */
             url: string;
+        };
+        /**
+         * CharacterDatabaseRef
+         * @description The database the relabels name: its entries are reproducible from these three numbers.
+         */
+        CharacterDatabaseRef: {
+            /** Count */
+            count: number;
+            /** Planversion */
+            planVersion: number;
+            /** Seed */
+            seed: number;
+        };
+        /**
+         * CharacterLabelsDocument
+         * @description The stored relabels; database null and relabels {} while the user has relabelled nothing.
+         */
+        CharacterLabelsDocument: {
+            /** Character */
+            character: string;
+            database: components["schemas"]["CharacterDatabaseRef"] | null;
+            /**
+             * Format
+             * @constant
+             */
+            format: "mimic.character-labels";
+            /** Relabels */
+            relabels: {
+                [key: string]: "neutral" | "anger" | "disgust" | "fear" | "joy" | "sadness" | "surprise";
+            };
+            /**
+             * Updatedat
+             * @description When the relabels were saved (UTC, ISO 8601); null before the first save.
+             */
+            updatedAt: string | null;
+            /**
+             * Version
+             * @constant
+             */
+            version: 1;
+        };
+        /**
+         * CharacterLabelsUpdate
+         * @description Every relabel of the character (the stored file is replaced whole).
+         */
+        CharacterLabelsUpdate: {
+            /** @description The pack's database block (seed, count, planVersion). */
+            database: components["schemas"]["CharacterDatabaseRef"];
+            /**
+             * Relabels
+             * @description Entry index (a decimal string, below count) → expression.
+             */
+            relabels: {
+                [key: string]: "neutral" | "anger" | "disgust" | "fear" | "joy" | "sadness" | "surprise";
+            };
         };
         /**
          * EnsembleDocument
@@ -1585,6 +1664,110 @@ export interface operations {
             };
             /** @description No usable model with that id. */
             404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request is invalid; detail names the problem. */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+        };
+    };
+    getCharacterLabels: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description The character's id (pip, grumbold, fennick): lower-case letters, digits and dashes. */
+                character: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["CharacterLabelsDocument"];
+                };
+            };
+            /** @description The page serves no retarget pack for that character. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The stored labels file is damaged; it is left as it is. */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The request is invalid; detail names the problem. */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+        };
+    };
+    putCharacterLabels: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description The character's id (pip, grumbold, fennick): lower-case letters, digits and dashes. */
+                character: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["CharacterLabelsUpdate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["CharacterLabelsDocument"];
+                };
+            };
+            /** @description The page serves no retarget pack for that character. */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The stored labels file is damaged; it is left as it is. */
+            409: {
                 headers: {
                     [name: string]: unknown;
                 };

@@ -52,9 +52,11 @@ function sameLabels(a: readonly string[], b: readonly string[]): boolean {
 /** One FrameResult as a TakeFrame (times still absolute: the builder makes them relative). */
 export function takeFrameFrom(r: FrameResult, tMs: number, recognizer: TakeRecognizerRef | null): TakeFrame {
   const face = r.landmarks !== null;
-  const rig: TakeRig | null = r.rig
+  const channels: TakeRig | null = r.rig
     ? (Object.fromEntries(RIG_KEYS.map((k) => [k, typeof r.rig![k] === 'number' ? roundTake(r.rig![k] as number) : r.rig![k]])) as unknown as TakeRig)
     : null;
+  const pose = r.rig?.retarget;
+  const rig: TakeRig | null = channels && pose ? { ...channels, retarget: { ...pose, controls: pose.controls.map(roundTake) } } : channels;
   let features: Record<string, number[]> | null = null;
   if (face && r.features?.ok) {
     features = {};

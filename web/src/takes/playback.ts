@@ -134,6 +134,7 @@ export function rigFrameAt(take: Pick<Take, 'frames'>, i: number, scratch: RigSc
     landmarksScreen,
     sourceAspect: rig.sourceAspect,
     mirrored: rig.mirrored,
+    ...(rig.retarget ? { retarget: rig.retarget } : {}),
   };
 }
 

@@ -109,6 +109,25 @@ export interface components {
             readonly blocks: readonly string[];
         };
         /**
+         * TakeRetarget
+         * @description The pose perceptual retargeting (seed 001) chose for one character: a database entry and its controls.
+         */
+        readonly TakeRetarget: {
+            readonly characterId: string;
+            /** @enum {string} */
+            readonly mode: "perceptual" | "blend";
+            /** @description The database entry (line of the character's entries.jsonl). */
+            readonly entry: number;
+            /** @enum {string} */
+            readonly label: "neutral" | "anger" | "disgust" | "fear" | "joy" | "sadness" | "surprise";
+            /** @enum {string} */
+            readonly labelSource: "construction" | "network" | "user";
+            /** @description The character's controls in rig order, each in [0, 1]. */
+            readonly controls: readonly number[];
+            /** @description Whether the expression term took part (false: geometry only). */
+            readonly expressionUsed: boolean;
+        };
+        /**
          * TakeRig
          * @description RigFrame's scalar channels (web/src/rig/rigFrame.ts), without its time, landmarksScreen and blendshapes.
          */
@@ -136,6 +155,8 @@ export interface components {
             readonly browRaiseScreenRight: number;
             readonly sourceAspect: number;
             readonly mirrored: boolean;
+            /** @description Perceptual retargeting's pose, when a retrieval mode was on. */
+            readonly retarget?: components["schemas"]["TakeRetarget"];
         };
         /**
          * TakeSource

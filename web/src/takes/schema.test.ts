@@ -48,7 +48,8 @@ describe('docs/formats/take.v1.schema.json', () => {
 
   it("is what the browser's reader reads: the rig channels and feature blocks in the schema's order", () => {
     const defs = SCHEMA.$defs as Record<string, { properties: Record<string, unknown> }>;
-    expect(Object.keys(defs.TakeRig.properties)).toEqual(RIG_KEYS);
+    // retarget: optional (absent in geometric mode), read by validate.ts apart from the channels.
+    expect(Object.keys(defs.TakeRig.properties)).toEqual([...RIG_KEYS, 'retarget']);
     expect(Object.keys(defs.TakeFeatures.properties)).toEqual([...TAKE_FEATURE_BLOCKS]);
   });
 });

@@ -8,6 +8,7 @@
  */
 import { BLENDSHAPE_COUNT } from '../geometry/blendshapes';
 import { CANONICAL_LABELS } from '../classify/canonicalLabels';
+import { LABEL_SOURCES } from '../rig/retargetPack';
 import { blockSize } from '../features/schema';
 import {
   TAKE_FORMAT,
@@ -333,7 +334,31 @@ function rig(v: unknown, where: string): TakeRig | null {
     if (!(key in o)) fail(`${where}.${key} is missing`);
     out[key] = RIG_BOOLEANS.includes(key) ? boolean(o[key], `${where}.${key}`) : number(o[key], `${where}.${key}`);
   }
-  return out as unknown as TakeRig;
+  const rigOut = out as unknown as TakeRig;
+  // Absent in geometric mode (and in takes recorded before retargeting existed).
+  return o.retarget === undefined ? rigOut : { ...rigOut, retarget: retarget(o.retarget, `${where}.retarget`) };
+}
+
+/** Stylised rigs have 12-30 controls; room for a user's character (server/take_format/schema.py MAX_RETARGET_CONTROLS). */
+const MAX_RETARGET_CONTROLS = 64;
+
+function retarget(v: unknown, where: string): NonNullable<TakeRig['retarget']> {
+  const o = object(v, where);
+  for (const key of ['characterId', 'mode', 'entry', 'label', 'labelSource', 'controls', 'expressionUsed']) if (!(key in o)) fail(`${where}.${key} is missing`);
+  const controls = numbers(o.controls, `${where}.controls`, null);
+  if (controls.length < 1 || controls.length > MAX_RETARGET_CONTROLS) fail(`${where}.controls has ${controls.length} values; expected 1 to ${MAX_RETARGET_CONTROLS}`);
+  controls.forEach((c, i) => {
+    if (c < 0 || c > 1) fail(`${where}.controls[${i}] is ${num(c)}; control values are in [0, 1]`);
+  });
+  return {
+    characterId: string(o.characterId, `${where}.characterId`, MAX_LABEL_CHARS),
+    mode: choice(o.mode, `${where}.mode`, ['perceptual', 'blend'] as const),
+    entry: integer(o.entry, `${where}.entry`),
+    label: choice(o.label, `${where}.label`, CANONICAL_LABELS),
+    labelSource: choice(o.labelSource, `${where}.labelSource`, LABEL_SOURCES),
+    controls: [...controls],
+    expressionUsed: boolean(o.expressionUsed, `${where}.expressionUsed`),
+  };
 }
 
 function features(v: unknown, where: string): TakeFrame['features'] {
