@@ -190,27 +190,37 @@ export function ensureCanonicalModels() {
 }
 
 /**
- * The semantic face model (models/face, written by `python -m training.vae.ship`): every file is
- * checked against models/face/SHA256SUMS, then copied to public/models/face/. A missing folder is
- * not an error (the app runs without the face model); a file that does not match is.
+ * A folder of models the project trained and committed (models/<name>, with SHA256SUMS): every file
+ * is checked against its sum, then copied to public/models/<name>/. A missing folder is not an error
+ * (the app runs without it); a file that does not match is, naming the command that remakes it.
  */
-export function ensureSemanticFaceModel() {
-  const src = path.join(ROOT, 'models', 'face');
+function ensureShippedModels(name, remake) {
+  const src = path.join(ROOT, 'models', name);
   const sums = path.join(src, 'SHA256SUMS');
   if (!fs.existsSync(sums)) return;
-  const dst = path.join(ROOT, 'public', 'models', 'face');
+  const dst = path.join(ROOT, 'public', 'models', name);
   fs.mkdirSync(dst, { recursive: true });
   for (const line of fs.readFileSync(sums, 'utf8').split('\n').filter((l) => l.trim())) {
     const m = /^([0-9a-f]{64}) {2}([\w.-]+)$/.exec(line.trim());
-    if (!m) throw new Error(`${sums}: unreadable line ${JSON.stringify(line)}; regenerate with python -m training.vae.ship`);
-    const [, want, name] = m;
-    const file = path.join(src, name);
-    if (!fs.existsSync(file)) throw new Error(`${file} is missing; SHA256SUMS lists it: regenerate with python -m training.vae.ship`);
-    const actual = sha256File(file);
-    if (actual !== want) throw new Error(`${file} has sha256 ${actual}, SHA256SUMS says ${want}: regenerate with python -m training.vae.ship`);
-    const out = path.join(dst, name);
-    if (!fs.existsSync(out) || sha256File(out) !== want) fs.copyFileSync(file, out);
+    if (!m) throw new Error(`${sums}: unreadable line ${JSON.stringify(line)}; regenerate with ${remake}`);
+    const [, want, file] = m;
+    const from = path.join(src, file);
+    if (!fs.existsSync(from)) throw new Error(`${from} is missing; SHA256SUMS lists it: regenerate with ${remake}`);
+    const actual = sha256File(from);
+    if (actual !== want) throw new Error(`${from} has sha256 ${actual}, SHA256SUMS says ${want}: regenerate with ${remake}`);
+    const out = path.join(dst, file);
+    if (!fs.existsSync(out) || sha256File(out) !== want) fs.copyFileSync(from, out);
   }
+}
+
+/** The semantic face model (models/face, written by `python -m training.vae.ship`). */
+export function ensureSemanticFaceModel() {
+  ensureShippedModels('face', 'python -m training.vae.ship');
+}
+
+/** Seed 001's shared expression network and retarget packs (models/characters, `python -m training.characters.ship`). */
+export function ensureCharacterPacks() {
+  ensureShippedModels('characters', 'npm run characters:db -- --character all, then python -m training.characters.ship');
 }
 
 /** Production build of the web app, redone only when its inputs change. */
@@ -229,6 +239,7 @@ export function setupApp({ profile = 'app' } = {}) {
   ensureLandmarkerBundle();
   ensureCanonicalModels();
   ensureSemanticFaceModel();
+  ensureCharacterPacks();
   ensureWasm();
   ensureWebBuild();
 }

@@ -9,7 +9,7 @@ import { StageStats } from '../inference/stageStats';
 import { TrackerClient } from '../inference/trackerClient';
 
 /** The worker's stage timings the stats keep (recorded without the `Ms`). */
-const STAGES = ['captureMs', 'queueMs', 'landmarksMs', 'poseMs', 'rigMs', 'featuresMs', 'classifyMs', 'canonicalCropMs', 'canonicalMs', 'workerMs'] as const;
+const STAGES = ['captureMs', 'queueMs', 'landmarksMs', 'poseMs', 'rigMs', 'featuresMs', 'classifyMs', 'retargetMs', 'canonicalCropMs', 'canonicalMs', 'expressionMs', 'workerMs'] as const;
 /** Each stage with its stats name, made once (not a string per stage per frame). */
 const STAGE_NAMES = STAGES.map((k) => [k, k.replace(/Ms$/, '')] as const);
 
@@ -36,6 +36,8 @@ export class FrameFeed {
     this.tracker.onResult = (r) => this.received(r);
     this.tracker.onStatus = changed;
     this.tracker.onCanonicalStatus = changed;
+    this.tracker.onRetargetStatus = changed;
+    this.tracker.onSharedExpressionStatus = changed;
     this.tracker.onFrameError = (message) => {
       this.lastFrameError = { message, atMs: performance.now() };
     };

@@ -17,6 +17,8 @@ import { FrameFeed } from './frameFeed';
 import { OverlayPainter } from './overlayPainter';
 import { RecognizerWiring, type ModelAnswer, type ModelOptions } from './recognizerWiring';
 import { sessionSnapshot } from './sessionSnapshot';
+import { CHARACTER_PACKS_BASE } from '../models/manifest';
+import type { RetargetMode } from '../rig/retarget';
 
 /** The stats name of each character kind's render time (made once, not a string per frame). */
 const RENDER_STAT = { cutout: 'render:cutout', mesh: 'render:mesh' } as const;
@@ -76,6 +78,14 @@ export class LiveSession implements SessionPort {
   /** The settings last applied (null before the first). */
   get settings(): Settings | null {
     return this.lastSettings;
+  }
+
+  /**
+   * Retarget the mesh character perceptually (seed 001), or stop with null: the worker loads the
+   * character's retarget pack and puts the chosen pose on every RigFrame (takes record it).
+   */
+  setRetarget(characterId: string | null, mode: RetargetMode) {
+    this.tracker.setRetarget(characterId, mode, CHARACTER_PACKS_BASE);
   }
 
   /** Switch the canonical network (its own worker; the landmarker keeps running). */

@@ -4,7 +4,7 @@
  * landmarker), and a set that reads the network's embedding (the `cnn` block) forces face-api's
  * network on, whatever the setting.
  */
-import { CANONICAL_MODEL, CANONICAL_MODELS, ORT_WASM_BASE } from '../models/manifest';
+import { CANONICAL_MODEL, CANONICAL_MODELS, MODELS, ORT_WASM_BASE } from '../models/manifest';
 import { api } from '../api/client';
 import { resolveCanonical } from '../canonical/choice';
 import { givesCnnFeatures } from '../canonical/modelInfo';
@@ -65,7 +65,7 @@ export class RecognizerWiring {
       this.canonicalNote = "The active set reads CNN features, so face-api's network runs while it is active.";
     }
     this.canonicalError = info === resolved.info ? resolved.error : null;
-    if ((info?.id ?? null) !== this.tracker.canonicalModelId) this.tracker.setCanonical(info, ORT_WASM_BASE);
+    if ((info?.id ?? null) !== this.tracker.canonicalModelId) this.tracker.setCanonical(info, ORT_WASM_BASE, MODELS.sharedExpression.url);
     this.changed();
   }
 

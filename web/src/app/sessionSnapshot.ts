@@ -23,5 +23,7 @@ export function sessionSnapshot(feed: FrameFeed, recognizers: RecognizerWiring, 
     canonicalNote: recognizers.note,
     canonicalModel: tracker.canonicalModelId,
     frameError: feed.frameError(nowMs),
+    retarget: tracker.retargetStatus,
+    sharedExpression: tracker.sharedExpressionStatus,
   };
 }

@@ -6,6 +6,7 @@
  * arrives while the model loads waits for it (batch mode sends its first crop at once).
  */
 import { CanonicalStage } from './canonicalStage';
+import { SharedExpressionStage } from './sharedExpression';
 import { CANONICAL_LABELS } from '../classify/canonicalLabels';
 import { initialCanonicalSmoother, smoothCanonical } from './smoothing';
 import type { CanonicalReply, CanonicalStatusMessage, CropMessage, ToCanonicalWorker } from './protocol';
@@ -33,6 +34,20 @@ self.onmessage = async (ev: MessageEvent<ToCanonicalWorker>) => {
       return null;
     },
   );
+  // The shared expression network loads after the canonical one (it needs ort set up) and is optional.
+  const shared: Promise<SharedExpressionStage | null> = ready.then((stage) => {
+    if (!stage || !msg.sharedExpressionUrl) return null;
+    return SharedExpressionStage.create(msg.sharedExpressionUrl).then(
+      (s) => {
+        self.postMessage({ type: 'sharedExpression', ok: true, message: 'Shared expression network ready.' } satisfies CanonicalStatusMessage);
+        return s;
+      },
+      (err) => {
+        self.postMessage({ type: 'sharedExpression', ok: false, message: `Perceptual retargeting uses geometry only: ${message(err)}` } satisfies CanonicalStatusMessage);
+        return null;
+      },
+    );
+  });
   port.onmessage = async (e: MessageEvent<CropMessage>) => {
     const m = e.data;
     if (m.type === 'reset') {
@@ -47,7 +62,12 @@ self.onmessage = async (ev: MessageEvent<ToCanonicalWorker>) => {
       const [next, s] = smoothCanonical(smoother, p);
       smoother = next;
       const result = { labels: CANONICAL_LABELS, probabilities: p, posterior: s.posterior, label: s.label };
-      port.postMessage({ type: 'result', result, features, inferMs: performance.now() - t0 } satisfies CanonicalReply, features ? [features.buffer] : []);
+      const head = features ? await shared : null;
+      const t1 = performance.now();
+      const expression = head && features ? await head.fc6(features) : null;
+      const expressionMs = expression ? performance.now() - t1 : undefined;
+      const transfer = [features?.buffer, expression?.buffer].filter((b): b is ArrayBuffer => b instanceof ArrayBuffer);
+      port.postMessage({ type: 'result', result, features, expression, inferMs: performance.now() - t0, ...(expressionMs === undefined ? {} : { expressionMs }) } satisfies CanonicalReply, transfer);
     } catch (err) {
       port.postMessage({ type: 'error', message: message(err) } satisfies CanonicalReply);
     }

@@ -13,10 +13,15 @@ export type ToCanonicalWorker = {
   readonly wasmBaseUrl: string;
   /** The tracking worker's end is the other port of the channel. */
   readonly port: MessagePort;
+  /** The shared expression network (seed 001) to run on the network's embedding, or null (none, or a network without one). */
+  readonly sharedExpressionUrl: string | null;
 };
 
 /** Canonical worker → main thread. */
-export type CanonicalStatusMessage = { readonly type: 'canonical'; readonly ok: boolean; readonly message: string };
+export type CanonicalStatusMessage =
+  | { readonly type: 'canonical'; readonly ok: boolean; readonly message: string }
+  /** Whether the shared expression network loaded (perceptual retargeting works without it, on geometry alone). */
+  | { readonly type: 'sharedExpression'; readonly ok: boolean; readonly message: string };
 
 /** Tracking worker → canonical worker (over the port). */
 export type CropMessage =
@@ -37,6 +42,10 @@ export type CanonicalReply =
       readonly result: CanonicalResult;
       /** The `cnn` feature block of this crop (face-api's embedding), or null for networks without one. */
       readonly features: Float32Array | null;
+      /** The shared expression network's FC6 of this crop (seed 001's expression feature), or null. */
+      readonly expression: Float32Array | null;
       readonly inferMs: number;
+      /** Time of the shared expression network alone (included in inferMs), when it ran. */
+      readonly expressionMs?: number;
     }
   | { readonly type: 'error'; readonly message: string };

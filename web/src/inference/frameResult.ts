@@ -29,6 +29,10 @@ export interface StageTimings {
   canonicalCropMs?: number;
   /** The canonical network's inference + smoothing whose answer this result is the first to carry (in its own worker, off this frame's path). */
   canonicalMs?: number;
+  /** Perceptual retargeting (seed 001): the performer's geometry and the database retrieval. */
+  retargetMs?: number;
+  /** The shared expression network on the canonical network's embedding (in the canonical worker, within canonicalMs). */
+  expressionMs?: number;
   /** Everything the worker did for this frame. */
   workerMs?: number;
 }

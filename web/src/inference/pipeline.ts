@@ -27,6 +27,16 @@ import {
 } from '../classify/decision';
 import { extractFeatures, needsNoCrop, normalizeFace, type AffinePxToCrop, type AppearanceNeeds, type FeatureBlocks, type FeatureFailure, type FeatureSuccess, type GreyCrop, type NormalizedPoint } from '../features';
 import type { FaceSelection } from './protocol';
+import {
+  INITIAL_RETARGET_STATE,
+  calibrateRetargetNeutral,
+  resetRetargetNeutral,
+  retargetNewSource,
+  retargetStep,
+  type RetargetMode,
+  type RetargetState,
+  type Retriever,
+} from '../rig/retarget';
 
 /** What the landmarker reports for one frame, every face. */
 export interface RawFaces {
@@ -70,6 +80,10 @@ export interface PipelineState {
   /** The expression decision's state (rest-pose label, the last answer) and settings (the blend). */
   readonly decision: DecisionState;
   readonly decisionSettings: DecisionSettings;
+  /** Perceptual retargeting (seed 001): the performer's neutral geometry and the smoothed pose. */
+  readonly retarget: RetargetState;
+  /** The character retargeted onto, its mode, and its pack's retriever (null until loaded); null: none. */
+  readonly retargetTarget: { readonly characterId: string; readonly mode: RetargetMode; readonly retriever: Retriever | null } | null;
 }
 
 export const INITIAL_PIPELINE_STATE: PipelineState = {
@@ -79,7 +93,15 @@ export const INITIAL_PIPELINE_STATE: PipelineState = {
   recognizer: null,
   decision: INITIAL_DECISION_STATE,
   decisionSettings: DEFAULT_DECISION_SETTINGS,
+  retarget: INITIAL_RETARGET_STATE,
+  retargetTarget: null,
 };
+
+/** Retarget onto a character (its retriever once its pack loaded), or none with null. */
+export function setRetargetTarget(state: PipelineState, target: PipelineState['retargetTarget']): PipelineState {
+  const same = state.retargetTarget?.characterId === target?.characterId;
+  return { ...state, retargetTarget: target, retarget: same ? state.retarget : { ...state.retarget, controls: null } };
+}
 
 /**
  * Activate a trained model (its JSON document), or none with null; `blendCanonical`: it is a
@@ -124,9 +146,11 @@ export interface FrameInput {
 export interface CanonicalInput {
   readonly result: CanonicalResult | null;
   readonly cnn: Float32Array | null;
+  /** The shared expression network's FC6 of the face (seed 001), or null. */
+  readonly expression?: Float32Array | null;
 }
 
-export const NO_CANONICAL: CanonicalInput = { result: null, cnn: null };
+export const NO_CANONICAL: CanonicalInput = { result: null, cnn: null, expression: null };
 
 /** A frame tracked but not yet decided (trackFrame's output, decideFrame's input). */
 export interface TrackedFrame {
@@ -289,15 +313,40 @@ export function decideFrame(state: PipelineState, tracked: TrackedFrame, canonic
   const canonicalResult = face && full ? canonical.result : null;
   const [decision, expression] = decideExpression(state.decision, { face: face && full, recognition, canonical: canonicalResult }, state.decisionSettings);
   const t1 = now();
+
+  // Retargeting reads the raw face (as the database's renders were measured), not the smoothed rig.
+  const target = state.retargetTarget;
+  let retargetState = state.retarget;
+  let rig = tracked.result.rig;
+  if (target && full && rig) {
+    const r = tracked.result;
+    let pose;
+    [retargetState, pose] = retargetStep(
+      state.retarget,
+      {
+        timestampMs: r.timestampMs,
+        landmarks: r.landmarks,
+        widthPx: r.sourceWidthPx,
+        heightPx: r.sourceHeightPx,
+        eq5: features?.ok ? features.blocks.eq5 : null,
+        expression: face ? (canonical.expression ?? null) : null,
+      },
+      target.retriever,
+      { characterId: target.characterId, mode: target.mode, mirror: rig.mirrored },
+    );
+    if (pose) rig = { ...rig, retarget: pose };
+  }
+  const t2 = now();
   const result: FrameResult = {
     ...tracked.result,
+    rig,
     features,
     recognition,
     canonical: canonicalResult,
     expression,
-    timings: { ...tracked.result.timings, ...(recognition ? { classifyMs: t1 - t0 } : {}) },
+    timings: { ...tracked.result.timings, ...(recognition ? { classifyMs: t1 - t0 } : {}), ...(target && full ? { retargetMs: t2 - t1 } : {}) },
   };
-  return [{ ...state, recognizer, decision }, result];
+  return [{ ...state, recognizer, decision, retarget: retargetState }, result];
 }
 
 /** One frame, both halves, with the canonical answer the worker holds now (lagged by its own worker). */
@@ -313,14 +362,18 @@ export function startNewSource(state: PipelineState): PipelineState {
     rig: { ...state.rig, channels: null, landmarks: null, recent: [], last: null },
     recognizer: state.recognizer ? resetRecognizer(state.recognizer) : null,
     decision: forgetLastExpression(state.decision),
+    retarget: retargetNewSource(state.retarget),
   };
 }
 
 /** "Set rest pose" from the last frames; throws with a user-facing message when no face was seen. */
 export function setRestPose(state: PipelineState, aspect: number): PipelineState {
-  return { ...state, rig: calibrateRest(state.rig, aspect), decision: withRestPose(state.decision) };
+  const rig = calibrateRest(state.rig, aspect);
+  // The retargeting neutral follows when it has measured the same frames (it only measures while a character is retargeted).
+  const retarget = state.retarget.recent.length ? calibrateRetargetNeutral(state.retarget) : state.retarget;
+  return { ...state, rig, decision: withRestPose(state.decision), retarget };
 }
 
 export function clearRestPose(state: PipelineState): PipelineState {
-  return { ...state, rig: resetRest(state.rig), decision: withoutRestPose(state.decision) };
+  return { ...state, rig: resetRest(state.rig), decision: withoutRestPose(state.decision), retarget: resetRetargetNeutral(state.retarget) };
 }

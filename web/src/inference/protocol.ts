@@ -4,6 +4,7 @@
  */
 import type { RigSettings } from '../rig/rig';
 import type { CanonicalModelInfo } from '../canonical/modelInfo';
+import type { RetargetMode } from '../rig/retarget';
 import type { FeatureMode, FrameResult, PipelineMode } from './frameResult';
 
 /** Landmarker delegate: CPU by default; GPU is opt-in because headless/GPU-less browsers emulate it slowly. */
@@ -34,6 +35,21 @@ export interface TrackerConfig {
   readonly canonicalEveryFrame?: boolean;
   /** Folder of onnxruntime-web's WASM files (same origin). */
   readonly ortWasmBaseUrl: string;
+  /** The shared expression network (seed 001), run after face-api on its embedding; null or absent: none. */
+  readonly sharedExpressionUrl?: string | null;
+}
+
+/** Where perceptual retargeting stands, as the worker reports it after setRetarget. */
+export interface RetargetStatus {
+  readonly characterId: string | null;
+  readonly mode: RetargetMode;
+  /** 'ready': retrieving per frame; 'loading' the pack; 'failed' (message says why; the character stays geometric); 'off'. */
+  readonly state: 'off' | 'loading' | 'ready' | 'failed';
+  readonly message: string;
+  /** Entries in the pack, α and β (ready only). */
+  readonly entries?: number;
+  readonly alpha?: number;
+  readonly beta?: number;
 }
 
 export type ToWorker =
@@ -66,7 +82,9 @@ export type ToWorker =
   /** Activate a trained model (its JSON document), or none with null. */
   | { readonly type: 'setModel'; readonly model: unknown | null; readonly blendCanonical: boolean }
   | { readonly type: 'setRest' }
-  | { readonly type: 'resetRest' };
+  | { readonly type: 'resetRest' }
+  /** Retarget onto this character in this mode (its pack under packBaseUrl), or none with null. */
+  | { readonly type: 'setRetarget'; readonly characterId: string | null; readonly mode: RetargetMode; readonly packBaseUrl: string };
 
 export type FromWorker =
   | { readonly type: 'ready'; readonly loadMs: number; readonly delegate: Delegate }
@@ -74,4 +92,5 @@ export type FromWorker =
   | { readonly type: 'result'; readonly result: FrameResult }
   | { readonly type: 'frameError'; readonly frameId: number; readonly message: string }
   | { readonly type: 'rest'; readonly ok: boolean; readonly message: string }
-  | { readonly type: 'model'; readonly ok: boolean; readonly message: string; readonly labels: readonly string[] };
+  | { readonly type: 'model'; readonly ok: boolean; readonly message: string; readonly labels: readonly string[] }
+  | { readonly type: 'retarget'; readonly status: RetargetStatus };

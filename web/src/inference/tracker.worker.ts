@@ -14,6 +14,7 @@ import {
   imageSize,
   setRecognizerModel,
   setRestPose,
+  setRetargetTarget,
   startNewSource,
   trackFrame,
   type CanonicalInput,
@@ -28,6 +29,8 @@ import type { FromWorker, ToWorker, TrackerConfig } from './protocol';
 import { CanonicalCropper } from './canonicalCropper';
 import type { CanonicalReply, CropMessage } from '../canonical/protocol';
 import type { CanonicalResult } from '../canonical/result';
+import { createRetriever, type RetargetMode, type Retriever } from '../rig/retarget';
+import { packUrls, parseRetargetPack } from '../rig/retargetPack';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -61,6 +64,7 @@ let cropper: CanonicalCropper | null = null;
 let canonicalBusy = false;
 let latestCanonical: CanonicalResult | null = null;
 let canonicalInferMs: number | undefined;
+let canonicalExpressionMs: number | undefined;
 /**
  * Frames tracked since the last crop was sent: the network sees every fourth frame at most, the HMM
  * (and, for the cnn block, the last embedding) carries the rest. Every 4th rather than every 3rd
@@ -75,9 +79,63 @@ let canonicalGivesCnn = false;
 /** canonicalEveryFrame (batch mode): the frame being processed waits for this reply. */
 let replyWaiter: ((r: CanonicalReply) => void) | null = null;
 
+/** The shared expression network's FC6 of the latest face (seed 001), carried like latestCnn. */
+let latestExpression: Float32Array | null = null;
+
 function forgetCanonical() {
   latestCanonical = null;
   latestCnn = null;
+  latestExpression = null;
+}
+
+/** Retarget packs loaded so far, by character (a few MB each; a character switched back to is instant). */
+const retrievers = new Map<string, Promise<Retriever>>();
+/** Bumped by every setRetarget, so a pack that finishes loading late never overrides a newer choice. */
+let retargetRequest = 0;
+
+function loadRetriever(characterId: string, packBaseUrl: string): Promise<Retriever> {
+  let p = retrievers.get(characterId);
+  if (!p) {
+    const urls = packUrls(packBaseUrl, characterId);
+    p = (async () => {
+      const [meta, bin] = await Promise.all([fetch(urls.meta), fetch(urls.binary)]);
+      if (!meta.ok || !bin.ok) throw new Error(`${characterId} has no retarget pack (${urls.meta}: HTTP ${meta.status}); run npm run setup, or build it with python -m training.characters.ship`);
+      return createRetriever(parseRetargetPack(await meta.json(), await bin.arrayBuffer()));
+    })();
+    // A failure is not remembered: the next attempt fetches again.
+    p.catch(() => retrievers.delete(characterId));
+    retrievers.set(characterId, p);
+  }
+  return p;
+}
+
+async function setRetarget(characterId: string | null, mode: RetargetMode, packBaseUrl: string) {
+  const request = ++retargetRequest;
+  if (!characterId) {
+    state = setRetargetTarget(state, null);
+    send({ type: 'retarget', status: { characterId: null, mode, state: 'off', message: 'No perceptual retargeting.' } });
+    return;
+  }
+  // Geometric mode still measures the performer's neutral, so a switch to a retrieval mode is immediate.
+  const known = state.retargetTarget?.characterId === characterId ? state.retargetTarget.retriever : null;
+  state = setRetargetTarget(state, { characterId, mode, retriever: known });
+  if (mode === 'geometric' && !known) {
+    send({ type: 'retarget', status: { characterId, mode, state: 'off', message: 'Geometric mapping: blendshapes drive the rig.' } });
+    return;
+  }
+  if (!known) send({ type: 'retarget', status: { characterId, mode, state: 'loading', message: `Loading ${characterId}'s expression database…` } });
+  try {
+    const retriever = await loadRetriever(characterId, packBaseUrl);
+    if (request !== retargetRequest) return;
+    state = setRetargetTarget(state, { characterId, mode, retriever });
+    const m = retriever.pack.meta;
+    const how = m.alpha > 0 ? `α ${m.alpha}, β ${m.beta}` : 'geometry only (α 0: the expression term did not help on the other characters)';
+    send({ type: 'retarget', status: { characterId, mode, state: 'ready', message: `${mode === 'geometric' ? 'Geometric mapping' : `Retrieving from ${retriever.pack.count} database entries`}, ${how}.`, entries: retriever.pack.count, alpha: m.alpha, beta: m.beta } });
+  } catch (err) {
+    if (request !== retargetRequest) return;
+    state = setRetargetTarget(state, { characterId, mode: 'geometric', retriever: null });
+    send({ type: 'retarget', status: { characterId, mode, state: 'failed', message: `Perceptual retargeting unavailable, showing the geometric mapping: ${message(err)}` } });
+  }
 }
 
 function wireCanonical(port: MessagePort | null, info: ToWorker & { type: 'setCanonical' }) {
@@ -97,7 +155,9 @@ function wireCanonical(port: MessagePort | null, info: ToWorker & { type: 'setCa
     if (e.data.type === 'result') {
       latestCanonical = e.data.result;
       latestCnn = canonicalGivesCnn ? e.data.features : null;
+      latestExpression = canonicalGivesCnn ? e.data.expression : null;
       canonicalInferMs = e.data.inferMs;
+      canonicalExpressionMs = e.data.expressionMs;
     }
     const w = replyWaiter;
     replyWaiter = null;
@@ -124,11 +184,11 @@ function offerCanonicalCrop(image: ImageBitmap | VideoFrame, tracked: TrackedRes
  * in every-frame mode (batch) this frame's own, awaited (none when no crop was sent).
  */
 async function canonicalFor(everyFrame: boolean, sent: boolean): Promise<CanonicalInput> {
-  if (!everyFrame) return { result: latestCanonical, cnn: latestCnn };
+  if (!everyFrame) return { result: latestCanonical, cnn: latestCnn, expression: latestExpression };
   if (!sent) return NO_CANONICAL;
   const reply = await new Promise<CanonicalReply>((resolve) => (replyWaiter = resolve));
   if (reply.type !== 'result') throw new Error(`the canonical network failed on this frame: ${reply.message}`);
-  return { result: reply.result, cnn: canonicalGivesCnn ? reply.features : null };
+  return { result: reply.result, cnn: canonicalGivesCnn ? reply.features : null, expression: canonicalGivesCnn ? reply.expression : null };
 }
 
 function send(msg: FromWorker, transfer: Transferable[] = []) {
@@ -189,6 +249,9 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
         send({ type: 'model', ok: false, message: `The expression model could not be used: ${message(err)}`, labels: state.recognizer?.model.labels ?? [] });
       }
       return;
+    case 'setRetarget':
+      void setRetarget(msg.characterId, msg.mode, msg.packBaseUrl);
+      return;
     case 'resetRest':
       state = clearRestPose(state);
       send({ type: 'rest', ok: true, message: 'Rest pose cleared.' });
@@ -225,8 +288,14 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
         state = decided;
         // Each inference is counted once, on the first result that carries its answer.
         const inferMs = canonicalInferMs;
+        const expressionMs = canonicalExpressionMs;
         canonicalInferMs = undefined;
-        const canonicalTimings = { ...(cropMs === undefined ? {} : { canonicalCropMs: cropMs }), ...(inferMs === undefined ? {} : { canonicalMs: inferMs }) };
+        canonicalExpressionMs = undefined;
+        const canonicalTimings = {
+          ...(cropMs === undefined ? {} : { canonicalCropMs: cropMs }),
+          ...(inferMs === undefined ? {} : { canonicalMs: inferMs }),
+          ...(expressionMs === undefined ? {} : { expressionMs }),
+        };
         const timings = { ...result.timings, ...canonicalTimings, workerMs: performance.now() - startMs };
         send({ type: 'result', result: { ...result, timings } });
       } catch (err) {

@@ -5,7 +5,8 @@
  * for the camera's next frame, and every older frame is dropped.
  */
 import type { FeatureMode, FrameResult, PipelineMode } from './frameResult';
-import type { FaceSelection, FromWorker, ToWorker, TrackerConfig } from './protocol';
+import type { FaceSelection, FromWorker, RetargetStatus, ToWorker, TrackerConfig } from './protocol';
+import type { RetargetMode } from '../rig/retarget';
 import type { RigSettings } from '../rig/rig';
 import type { CanonicalStatusMessage, ToCanonicalWorker } from '../canonical/protocol';
 import { givesCnnFeatures } from '../canonical/modelInfo';
@@ -53,6 +54,12 @@ export class TrackerClient {
   /** The canonical network now wired (its id), or null. */
   canonicalModelId: string | null = null;
   onCanonicalStatus: (s: { ok: boolean; message: string }) => void = () => {};
+  /** Whether the shared expression network (seed 001's expression feature) loaded, null until said. */
+  sharedExpressionStatus: { ok: boolean; message: string } | null = null;
+  onSharedExpressionStatus: (s: { ok: boolean; message: string }) => void = () => {};
+  /** The last answer to setRetarget. */
+  retargetStatus: RetargetStatus | null = null;
+  onRetargetStatus: (s: RetargetStatus) => void = () => {};
 
   constructor() {
     this.worker = new Worker(new URL('./tracker.worker.ts', import.meta.url), { type: 'module', name: 'mimic-tracker' });
@@ -106,6 +113,10 @@ export class TrackerClient {
       case 'model':
         this.modelWaiters.shift()?.({ ok: msg.ok, message: msg.message, labels: msg.labels });
         return;
+      case 'retarget':
+        this.retargetStatus = msg.status;
+        this.onRetargetStatus(msg.status);
+        return;
     }
   }
 
@@ -119,7 +130,7 @@ export class TrackerClient {
     this.onStatus(this.status);
     this.busy = false;
     this.post({ type: 'init', config });
-    this.setCanonical(config.canonical, config.ortWasmBaseUrl);
+    this.setCanonical(config.canonical, config.ortWasmBaseUrl, config.sharedExpressionUrl ?? null);
     return new Promise((resolve, reject) => this.readyWaiters.push({ resolve, reject }));
   }
 
@@ -131,10 +142,11 @@ export class TrackerClient {
    * Start (or stop, with null) the canonical network in a worker of its own, wired to the tracking
    * worker by a channel so crops never pass through this thread. Switching it needs no landmarker reload.
    */
-  setCanonical(info: TrackerConfig['canonical'], ortWasmBaseUrl: string) {
+  setCanonical(info: TrackerConfig['canonical'], ortWasmBaseUrl: string, sharedExpressionUrl: string | null = null) {
     this.canonicalWorker?.terminate();
     this.canonicalWorker = null;
     this.canonicalStatus = null;
+    this.sharedExpressionStatus = null;
     this.canonicalModelId = info?.id ?? null;
     if (!info) {
       this.post({ type: 'setCanonical', port: null, crop: null, cnn: false });
@@ -143,6 +155,11 @@ export class TrackerClient {
     const channel = new MessageChannel();
     const worker = new Worker(new URL('../canonical/canonical.worker.ts', import.meta.url), { type: 'module', name: 'mimic-canonical' });
     worker.onmessage = (ev: MessageEvent<CanonicalStatusMessage>) => {
+      if (ev.data.type === 'sharedExpression') {
+        this.sharedExpressionStatus = { ok: ev.data.ok, message: ev.data.message };
+        this.onSharedExpressionStatus(this.sharedExpressionStatus);
+        return;
+      }
       this.canonicalStatus = { ok: ev.data.ok, message: ev.data.message };
       this.onCanonicalStatus(this.canonicalStatus);
     };
@@ -150,7 +167,8 @@ export class TrackerClient {
       this.canonicalStatus = { ok: false, message: `Canonical expressions unavailable: ${ev.message || 'the worker failed to start'}` };
       this.onCanonicalStatus(this.canonicalStatus);
     };
-    worker.postMessage({ type: 'init', info, wasmBaseUrl: ortWasmBaseUrl, port: channel.port2 } satisfies ToCanonicalWorker, [channel.port2]);
+    const shared = givesCnnFeatures(info) ? sharedExpressionUrl : null;
+    worker.postMessage({ type: 'init', info, wasmBaseUrl: ortWasmBaseUrl, port: channel.port2, sharedExpressionUrl: shared } satisfies ToCanonicalWorker, [channel.port2]);
     this.canonicalWorker = worker;
     this.post({ type: 'setCanonical', port: channel.port1, crop: { size: info.size, boxScale: info.boxScale, crop: info.crop }, cnn: givesCnnFeatures(info) }, [channel.port1]);
   }
@@ -245,6 +263,14 @@ export class TrackerClient {
   setModel(model: unknown | null, blendCanonical = false): Promise<{ ok: boolean; message: string; labels: readonly string[] }> {
     this.post({ type: 'setModel', model, blendCanonical });
     return new Promise((r) => this.modelWaiters.push(r));
+  }
+
+  /**
+   * Retarget onto `characterId` in `mode` (seed 001): the worker loads the character's retarget
+   * pack from `packBaseUrl` (once) and answers with a RetargetStatus; null: no retargeting.
+   */
+  setRetarget(characterId: string | null, mode: RetargetMode, packBaseUrl: string) {
+    this.post({ type: 'setRetarget', characterId, mode, packBaseUrl });
   }
 
   /** Take the performer's last frames as the rest pose. */

@@ -4,6 +4,9 @@
  * ever fetched from outside the machine.
  */
 import { faceExpressionInfo, ferInfo } from '../canonical/modelInfo';
+import { CHARACTER_PACK_FILES } from './characterPacks';
+
+const CHARACTER_PACK_SHA256 = CHARACTER_PACK_FILES['shared_expression.onnx'];
 export interface ModelEntry {
   readonly id: string;
   readonly url: string;
@@ -55,6 +58,15 @@ export const MODELS = {
     sidecarUrl: '/models/face/vae.json',
     description: 'Semantic face model (seed 003): identity + expression encoders, decoder and landmark model in ONNX, plus the linear blendshape baseline.',
   },
+  sharedExpression: {
+    id: 'shared-expression',
+    // Trained by the project on its characters' expression databases (python -m training.characters.ship;
+    // models/characters/MODEL_CARD_characters.md). The packs beside it are listed in CHARACTER_PACK_FILES.
+    url: '/models/characters/shared_expression.onnx',
+    sha256: CHARACTER_PACK_SHA256,
+    sidecarUrl: '/models/characters/shared_expression.onnx.json',
+    description: "Seed 001's shared expression network: face-api's 256-value embedding → FC6 (64), the feature space performer and character faces share.",
+  },
 } as const satisfies Record<string, ModelEntry>;
 
 /** Folder holding MediaPipe's WASM runtime, copied from the @mediapipe/tasks-vision npm package. */
@@ -85,3 +97,10 @@ export const SEMANTIC_FACE_FILES = {
   'landmark_model.onnx': 'c60af050dbacbc64a50a5abe591a7e7961dfdcd2c5358d00c92969a74af80cb7',
   'linear.bin': '5c82705b4ee101b459131901b777203c6d00e94733e59f8245955b1b91f52ed5',
 } as const;
+
+/**
+ * Seed 001's retarget packs (models/characters → public/models/characters by setup, checked
+ * against models/characters/SHA256SUMS): the characters that can be retargeted perceptually.
+ */
+export const CHARACTER_PACKS_BASE = '/';
+export { CHARACTER_PACK_FILES, RETARGET_CHARACTERS } from './characterPacks';

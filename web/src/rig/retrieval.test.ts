@@ -2,7 +2,7 @@
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { deepexprDistances, expressionDistribution, geometricDistance, jsDistance, normalisedRank, relativeGeometry } from './retrieval';
+import { deepexprDistances, expressionDistribution, geometricDistance, geometryScale, jsDistance, normalisedRank, relativeGeometry, scaledGeometry } from './retrieval';
 
 interface Face {
   features: number[];
@@ -18,6 +18,8 @@ interface Case {
     js: number[];
     relativeQuery: number[];
     geometric: number[];
+    geometryScale: number[];
+    scaledGeometric: number[];
     runs: { alpha: number; beta: number; distances: number[]; score: number }[];
   };
 }
@@ -52,6 +54,9 @@ describe('retrieval vectors (tests/vectors/retrieval.v1.json)', () => {
       close(dp.map((p) => jsDistance(qp, p)), c.expect.js, 'js');
       close(qg, c.expect.relativeQuery, 'relative geometry');
       close(dg.map((g) => geometricDistance(qg, g)), c.expect.geometric, 'geometric');
+      const scale = geometryScale(dg);
+      close(scale, c.expect.geometryScale, 'geometry scale');
+      close(dg.map((g) => geometricDistance(scaledGeometry(qg, scale), scaledGeometry(g, scale))), c.expect.scaledGeometric, 'scaled geometric');
       for (const run of c.expect.runs) {
         const d = deepexprDistances(qp, qg, dp, dg, run.alpha, run.beta);
         close(d, run.distances, `φ α=${run.alpha} β=${run.beta}`);

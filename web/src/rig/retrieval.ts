@@ -43,6 +43,30 @@ export function relativeGeometry(values: ArrayLike<number>, neutral: ArrayLike<n
   return out;
 }
 
+/** A measurement the database never moves counts as varying by 1 % (not 0: no division by zero). */
+export const MIN_GEOMETRY_SCALE = 1e-2;
+
+/**
+ * Per measurement, its standard deviation over the database's relative geometry, at least
+ * MIN_GEOMETRY_SCALE: both sides are divided by it before comparing (a diagonal Mahalanobis
+ * distance fitted on the database alone), so the lip heights do not drown the brows and lids.
+ */
+export function geometryScale(rows: readonly ArrayLike<number>[]): Float64Array {
+  const m = rows[0]?.length ?? 0;
+  const mean = new Float64Array(m);
+  for (const r of rows) for (let k = 0; k < m; k++) mean[k] += r[k] / rows.length;
+  const out = new Float64Array(m);
+  for (const r of rows) for (let k = 0; k < m; k++) out[k] += (r[k] - mean[k]) ** 2 / rows.length;
+  for (let k = 0; k < m; k++) out[k] = Math.max(Math.sqrt(out[k]), MIN_GEOMETRY_SCALE);
+  return out;
+}
+
+/** Relative geometry in units of the database's spread (geometryScale). */
+export function scaledGeometry(values: ArrayLike<number>, scale: ArrayLike<number>, out = new Float64Array(values.length)): Float64Array {
+  for (let k = 0; k < values.length; k++) out[k] = values[k] / scale[k];
+  return out;
+}
+
 /** RMS difference between a query's relative geometry and one database entry's. */
 export function geometricDistance(query: ArrayLike<number>, entry: ArrayLike<number>): number {
   let s = 0;

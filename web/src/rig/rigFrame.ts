@@ -7,6 +7,7 @@
  * on the page; the performer's own right eye appears on screen-right, as in a mirror.
  */
 import type { BlendshapeName } from '../geometry/blendshapes';
+import type { RetargetPose } from './retargetPose';
 
 export interface RigFrame {
   /** Source frame time, milliseconds, strictly increasing within a session. */
@@ -58,4 +59,9 @@ export interface RigFrame {
    * for it; characters that read the performer-sided `blendshapes` directly must swap sides with it.
    */
   readonly mirrored: boolean;
+  /**
+   * Perceptual retargeting's pose for one character (seed 001), when a retrieval mode is on and a
+   * face was measured; absent in geometric mode. Other characters ignore it.
+   */
+  readonly retarget?: RetargetPose;
 }

@@ -9,6 +9,7 @@ import type { RigFrame } from '../rig/rigFrame';
 import type { FeatureMode, FrameResult } from '../inference/frameResult';
 import type { StageSummary } from '../inference/stageStats';
 import type { TrackerStatus } from '../inference/trackerClient';
+import type { RetargetStatus } from '../inference/protocol';
 
 /** Where the characters' pose comes from while a take plays (web/src/takes/player.ts). */
 export interface PlaybackDriver {
@@ -72,5 +73,9 @@ export interface SessionSnapshot {
   readonly canonicalNote: string | null;
   /** The id of the canonical network wired now ('face-expression', 'fer', a user model's), or null. */
   readonly canonicalModel: string | null;
+  /** Perceptual retargeting (seed 001) as the worker last reported it, or null before the first answer. */
+  readonly retarget: RetargetStatus | null;
+  /** Whether the shared expression network loaded (null: not yet told, or no face-api network). */
+  readonly sharedExpression: { readonly ok: boolean; readonly message: string } | null;
 }
 

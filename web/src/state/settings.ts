@@ -6,6 +6,7 @@
 import { DEFAULT_ONE_EURO } from '../smoothing/oneEuro';
 import type { Delegate, FaceSelection } from '../inference/protocol';
 import { isCanonicalChoice, type CanonicalChoice } from '../canonical/choice';
+import { isRetargetMode, type RetargetMode } from '../rig/retarget';
 
 export interface Settings {
   readonly delegate: Delegate;
@@ -32,6 +33,8 @@ export interface Settings {
    * ('user:<id>', from the data folder) or 'off' (saves its few ms per frame).
    */
   readonly canonicalModel: CanonicalChoice;
+  /** Retarget mode per mesh character id (seed 001); absent: geometric. */
+  readonly retargetModes: Readonly<Record<string, RetargetMode>>;
 }
 
 export const DEFAULT_SETTINGS: Settings = {
@@ -52,6 +55,7 @@ export const DEFAULT_SETTINGS: Settings = {
   trackingOnly: false,
   autoStartCamera: false,
   canonicalModel: 'face-expression',
+  retargetModes: {},
 };
 
 const STORAGE_KEY = 'mimic.settings.v1';
@@ -80,6 +84,7 @@ const VALIDATORS: { [K in keyof Settings]: Validator } = {
   trackingOnly: isBool,
   autoStartCamera: isBool,
   canonicalModel: isCanonicalChoice,
+  retargetModes: (v) => !!v && typeof v === 'object' && !Array.isArray(v) && Object.keys(v).length <= 64 && Object.values(v).every(isRetargetMode),
 };
 
 /** Merge untrusted input over the defaults, keeping only fields that validate. */

@@ -1,5 +1,5 @@
 /** A panel that hosts one character (cutout or mesh) and a picker among its kind. */
-import { useEffect, useRef } from 'react';
+import { useEffect, useRef, type ReactNode } from 'react';
 import type { Character } from '../characters/types';
 
 interface Props {
@@ -11,9 +11,11 @@ interface Props {
   /** Build the character; the view mounts, resizes and disposes it. */
   create: (id: string) => Character;
   onCharacter: (c: Character | null) => void;
+  /** More controls for the header (the mesh character's retarget mode). */
+  children?: ReactNode;
 }
 
-export function CharacterView({ title, testId, options, selectedId, onSelect, create, onCharacter }: Props) {
+export function CharacterView({ title, testId, options, selectedId, onSelect, create, onCharacter, children }: Props) {
   const host = useRef<HTMLDivElement>(null);
   useEffect(() => {
     const el = host.current;
@@ -39,6 +41,7 @@ export function CharacterView({ title, testId, options, selectedId, onSelect, cr
             <option key={o.id} value={o.id}>{o.displayName}</option>
           ))}
         </select>
+        {children}
       </header>
       <div className="character-host" ref={host} />
     </section>

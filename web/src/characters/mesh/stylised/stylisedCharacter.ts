@@ -1,6 +1,8 @@
 /**
  * The stylised mesh characters (Pip, Grumbold, Fennick): a StylisedFigure on a MeshStage, its rig
- * controls driven from the RigFrame's blendshapes through the rig's geometric mapping, head pose
+ * controls driven from the RigFrame's blendshapes through the rig's geometric mapping — or, when
+ * the frame carries a retarget pose for this character (seed 001), from the database entry the
+ * retrieval chose: as is (perceptual) or with the live jaw, lids and gaze on top (blend). Head pose
  * on the head bone, gaze on the eyes. Without WebGL it shows the stage's message like Mochi.
  */
 import type { Character, CharacterDebugState, MountOptions, RigFrame } from '../../types';
@@ -11,6 +13,7 @@ import { FENNICK_DESIGN } from './fennickDesign';
 import { GRUMBOLD_DESIGN } from './grumboldDesign';
 import { PIP_DESIGN } from './pipDesign';
 import { applyRigMapping, compileRigMapping, type CompiledRigMapping } from './rig';
+import { composeRetargetControls, type RoleIndex } from './retargetControls';
 import { FIGURE_POSE, StylisedFigure, clampPose } from './stylisedFigure';
 import { headData, prepareHeadData, type StylisedHeadData } from './stylisedGeometry';
 
@@ -30,6 +33,12 @@ class StylisedCharacter implements Character {
   private readonly mirrored: CompiledRigMapping;
   private readonly puppet: CompiledRigMapping;
   private readonly controls: Float32Array;
+  /** The geometric mapping's controls, for blend mode's live jaw and lids. */
+  private readonly live: Float32Array;
+  private retargetMode: 'geometric' | 'perceptual' | 'blend' = 'geometric';
+  private retargetEntry = -1;
+  private retargetLabel = '';
+  private readonly roleIndex: RoleIndex;
   private readonly jaw: number;
   private readonly blinkL: number;
   private readonly blinkR: number;
@@ -45,9 +54,11 @@ class StylisedCharacter implements Character {
     this.mirrored = compileRigMapping(rig, true);
     this.puppet = compileRigMapping(rig, false);
     this.controls = new Float32Array(rig.controlNames.length);
+    this.live = new Float32Array(rig.controlNames.length);
     this.jaw = rig.controlIndex[rig.roles.jaw];
     this.blinkL = rig.controlIndex[rig.roles.blinkL];
     this.blinkR = rig.controlIndex[rig.roles.blinkR];
+    this.roleIndex = { jaw: this.jaw, blinkL: this.blinkL, blinkR: this.blinkR };
   }
 
   mount(container: HTMLElement, options: MountOptions = {}): void {
@@ -96,15 +107,22 @@ class StylisedCharacter implements Character {
     if (!stage || !figure) return;
     this.faceFound = rig.faceFound;
     const c = this.controls;
-    applyRigMapping(rig.mirrored ? this.mirrored : this.puppet, rig.blendshapes, c);
+    const live = this.live;
+    applyRigMapping(rig.mirrored ? this.mirrored : this.puppet, rig.blendshapes, live);
     if (rig.autoBlink) {
       // Auto-blink lives in the screen-sided eye-open channels; own left is screen-right.
-      c[this.blinkL] = blinkFromEyeOpen(rig.eyeOpenScreenRight);
-      c[this.blinkR] = blinkFromEyeOpen(rig.eyeOpenScreenLeft);
+      live[this.blinkL] = blinkFromEyeOpen(rig.eyeOpenScreenRight);
+      live[this.blinkR] = blinkFromEyeOpen(rig.eyeOpenScreenLeft);
     }
+    const pose = rig.retarget;
+    const retargeted = pose !== undefined && pose.characterId === this.id && pose.controls.length === c.length;
+    const gazeLive = retargeted ? composeRetargetControls(c, live, pose, this.roleIndex, rig.autoBlink) : (c.set(live), true);
+    this.retargetMode = retargeted ? pose.mode : 'geometric';
+    this.retargetEntry = retargeted ? pose.entry : -1;
+    this.retargetLabel = retargeted ? pose.label : '';
     figure.setControls(c);
     figure.setHeadRotation(rig.headPitchRad, rig.headYawRad, rig.headRollRad);
-    figure.setGaze(rig.gazeX, rig.gazeY);
+    figure.setGaze(gazeLive ? rig.gazeX : 0, gazeLive ? rig.gazeY : 0);
     const o = figure.object;
     o.position.set(
       clampPose(rig.headOffsetX * FIGURE_POSE.offsetGain, FIGURE_POSE.maxOffset),
@@ -119,10 +137,13 @@ class StylisedCharacter implements Character {
     stage.draw();
   }
 
-  /** The semantic data-* attributes the e2e tests read (the same two as Mochi). */
+  /** The semantic data-* attributes the e2e tests read (Mochi's two, and which database entry is shown). */
   private writeAttrs(): void {
     this.stage?.setNumberAttr('jaw-open', this.figure ? this.controls[this.jaw] : 0);
     this.stage?.setAttr('face-found', String(this.faceFound));
+    this.stage?.setAttr('retarget-mode', this.retargetMode);
+    this.stage?.setAttr('retarget-entry', String(this.retargetEntry));
+    this.stage?.setAttr('retarget-label', this.retargetLabel);
   }
 
   resize(widthPx: number, heightPx: number): void {
@@ -144,6 +165,8 @@ class StylisedCharacter implements Character {
       jawOpen: round2(c[this.jaw]),
       faceFound: this.faceFound ? 'true' : 'false',
       topControls: top.map(([n, v]) => `${n}=${round2(v)}`).join(' '),
+      retargetMode: this.retargetMode,
+      ...(this.retargetEntry >= 0 ? { retargetEntry: this.retargetEntry, retargetLabel: this.retargetLabel } : {}),
     };
     for (const [n, v] of top) state[`control.${n}`] = round2(v);
     return state;
@@ -157,6 +180,9 @@ class StylisedCharacter implements Character {
     this.setup = null;
     this.faceFound = false;
     this.controls.fill(0);
+    this.retargetMode = 'geometric';
+    this.retargetEntry = -1;
+    this.retargetLabel = '';
   }
 }
 
