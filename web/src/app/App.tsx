@@ -18,12 +18,20 @@ import { IdentityPanel } from '../ui/IdentityPanel';
 import { FaceModelDemos } from '../ui/FaceModelDemos';
 import { FaceDataPanel } from '../ui/FaceDataPanel';
 import { TakesPanel } from '../ui/takes/TakesPanel';
+import { ReviewGrid } from '../ui/characterReview/ReviewGrid';
+import { stylisedRig } from '../characters/mesh/stylised/rigs';
 import { pageStatus } from '../ui/status';
 import { loadSettings, parseResolution, saveSettings, type Settings } from '../state/settings';
 import { LiveSession } from './liveSession';
 import type { SessionSnapshot } from '../session/port';
 import { installDiagnostics } from './diagnostics';
 import { isTypingTarget } from '../ui/keyboard';
+import { RetargetPicker, nextRetargetMode } from '../ui/RetargetPicker';
+import { RETARGET_CHARACTERS } from '../models/manifest';
+import type { RetargetMode } from '../rig/retarget';
+
+/** Whether a mesh character has a retarget pack (seed 001's stylised characters). */
+const retargetable = (id: string) => (RETARGET_CHARACTERS as readonly string[]).includes(id);
 
 export function App() {
   const [settings, setSettings] = useState<Settings>(() => {
@@ -40,6 +48,8 @@ export function App() {
   const [notice, setNotice] = useState<string | null>(null);
   const [dragging, setDragging] = useState(false);
   const [cutoutSlots, setCutoutSlots] = useState<readonly SwapSlotInfo[] | null>(null);
+  // The stylised character whose expression database is being reviewed (a dialog over the page).
+  const [reviewing, setReviewing] = useState<string | null>(null);
   // The semantic face's panels mount when opened: the model (onnxruntime in a worker) loads only when wanted.
   const [faceOpen, setFaceOpen] = useState({ identity: false, demos: false, data: false });
   const session = useMemo(() => new LiveSession(), []);
@@ -90,6 +100,15 @@ export function App() {
       session.init(settings).catch(() => {});
     }
   }, [settings, session]);
+
+  // Perceptual retargeting follows the mesh character and its mode (the worker loads its pack once).
+  const retargetMode: RetargetMode = settings.retargetModes[settings.meshId] ?? 'geometric';
+  useEffect(() => {
+    session.setRetarget(retargetable(settings.meshId) ? settings.meshId : null, retargetMode);
+  }, [session, settings.meshId, retargetMode]);
+  const setRetargetMode = useCallback((mode: RetargetMode) => {
+    setSettings((s) => ({ ...s, retargetModes: { ...s.retargetModes, [s.meshId]: mode } }));
+  }, []);
 
   const updateCharacters = useCallback(() => {
     session.setCharacters([characters.current.cutout, characters.current.mesh].filter((c): c is Character => c !== null));
@@ -166,6 +185,7 @@ export function App() {
       else if (k === 'm') setSettings((s) => ({ ...s, showMesh: !s.showMesh }));
       else if (k === 'a') setSettings((s) => ({ ...s, showAxes: !s.showAxes }));
       else if (k === 't') setSettings((s) => ({ ...s, trackingOnly: !s.trackingOnly }));
+      else if (k === 'g' && retargetable(settings.meshId)) setRetargetMode(nextRetargetMode(retargetMode));
       else return;
       e.preventDefault();
     };
@@ -282,7 +302,16 @@ export function App() {
             onSelect={(id) => setSettings((s) => ({ ...s, meshId: id }))}
             create={createMeshCharacter}
             onCharacter={onMesh}
-          />
+          >
+            {retargetable(settings.meshId) && (
+              <RetargetPicker mode={retargetMode} onMode={setRetargetMode} status={snapshot?.retarget?.characterId === settings.meshId ? snapshot.retarget : null} />
+            )}
+            {stylisedRig(settings.meshId) && (
+              <button onClick={() => setReviewing(settings.meshId)} data-testid="review-database" title="See the character's expression database by class and correct its labels">
+                Review expression database
+              </button>
+            )}
+          </CharacterView>
         </div>
         <TakesPanel session={session} cutoutId={settings.cutoutId} meshId={settings.meshId} />
       </main>
@@ -329,6 +358,7 @@ export function App() {
           <BlendshapePanel ref={bsPanel} />
         </details>
       </aside>
+      {reviewing && <ReviewGrid character={reviewing} onClose={() => setReviewing(null)} />}
       {dragging && <div className="drop-hint">Drop a video or image to animate from it</div>}
     </div>
   );
