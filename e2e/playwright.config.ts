@@ -14,6 +14,8 @@ const ROOT = path.resolve(import.meta.dirname, '..');
 export const PORT = Number(process.env.MIMIC_E2E_PORT ?? 8765);
 // The fake camera plays one of the astronaut's takes in a loop (npm run fixture makes them).
 const clip = (take: string) => path.join(ROOT, '.cache', 'fixtures', 'performers', 'astronaut', `${take}.y4m`);
+// The canonical fixture's calibration take: the seven canonical expressions held in turn (npm run fixture).
+const CANONICAL_TAKE = path.join(ROOT, '.cache', 'fixtures', 'canonical', 'astronaut', 'calibration.y4m');
 // Exported through the environment so specs (run in worker processes that load this file again) see the same folder.
 const dataDir = process.env.MIMIC_E2E_DATA_DIR ?? (process.env.MIMIC_E2E_DATA_DIR = fs.mkdtempSync(path.join(os.tmpdir(), 'mimic-e2e-data-')));
 
@@ -25,7 +27,8 @@ const chromium = (extra: string[]) => ({
 
 // Timeouts are generous on purpose and the tests wait on state (frames processed, progress), not
 // on the clock: on a machine 3x slower, or under MIMIC_E2E_SLOW=4, a test takes longer, not fails.
-const camera = (take: string) => chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${clip(take)}`]);
+const cameraFile = (file: string) => chromium(['--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${file}`]);
+const camera = (take: string) => cameraFile(clip(take));
 
 export default defineConfig({
   testDir: '.',
@@ -55,7 +58,10 @@ export default defineConfig({
     // expressions, custom expressions (clips uploaded, a take recorded, the performance
     // recognised) and takes (recorded, edited, exported, imported).
     { name: 'performance', testMatch: /(canonical|expressions|takes)\.spec\.ts/, use: camera('test1') },
-    { name: 'files', testMatch: /files\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
+    // Canonical expressions performed in turn: perceptual retargeting (seed 001).
+    { name: 'canonical-camera', testMatch: /retarget\.spec\.ts/, use: cameraFile(CANONICAL_TAKE) },
+    // Files, and the expression-database review grid (no camera needed).
+    { name: 'files', testMatch: /(files|character-review)\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
     // Batch mode launches its own Chromium through the analyze command, the expression databases
     // through the characters:db command.
     { name: 'batch', testMatch: /(batch|eval|character-database)\.spec\.ts/ },

@@ -11,6 +11,7 @@
 // same run, checked against the issue's bar: ≤ 2 ms median, ≥ 0.9 × landmarker-only.
 // `--models geometry,all` (default) | `geometry` | `all` | `none`.
 // `--face-model`: the semantic face instead (landmark model + decoder ms, throughput with it shown).
+// `--retarget [--character pip]`: perceptual retargeting instead (retrieval + shared network ms, throughput).
 import fs from 'node:fs';
 import path from 'node:path';
 import { fakeCameraFlags, launchChromium, ensureChromium } from './lib/chromium.mjs';
@@ -41,6 +42,12 @@ const BAR = { recognitionMedianMs: 2, throughputRatio: 0.9 };
 if (args.includes('--face-model')) {
   const { benchFaceModel } = await import('./lib/benchFace.mjs');
   await benchFaceModel({ phaseSeconds, jsonOut });
+  process.exit(0);
+}
+// `--retarget`: seed 001's perceptual retargeting (scripts/lib/benchRetarget.mjs).
+if (args.includes('--retarget')) {
+  const { benchRetarget } = await import('./lib/benchRetarget.mjs');
+  await benchRetarget({ phaseSeconds, jsonOut, character: opt('--character', 'pip') });
   process.exit(0);
 }
 setupApp({ profile: 'test' });
