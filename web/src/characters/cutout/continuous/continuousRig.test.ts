@@ -3,7 +3,6 @@ import { geometricEq5 } from '../../../features/geometry';
 import { BLENDSHAPE_NAMES, type BlendshapeName } from '../../../geometry/blendshapes';
 import { CANONICAL_EXPRESSIONS, type CanonicalExpression } from '../../types';
 import { swapSide } from '../../mesh/blendshapeMorphs';
-import { STYLISED_LANDMARK_GROUPS, STYLISED_LANDMARK_INDICES, type StylisedLandmarkGroup } from '../../mesh/stylised/landmarks';
 import { MAX_CONTROLS, MIN_CONTROLS, applyRigMapping, compileRigMapping, isBlendshapeName, keyPoseInto } from '../../mesh/stylised/rig';
 import { FOX_ART, FOX_FACE } from '../art/fox';
 import { computeTransforms, createMotionState, createTransformBuffer, Xf } from '../motion';
@@ -11,6 +10,8 @@ import { createRigPartBuffer, RIG_PARTS, RigPart, rigPartSide } from './controlR
 import { FOX_CONTROL_RIG, foxDeformInto } from './foxDeform';
 import { FOX_LANDMARK_COUNT, foxLandmarkPositionsInto, landmarks2dIntoMeshArray } from './foxLandmarks';
 import { FOX_RIG } from './foxRig';
+import { LandmarkReader } from '../../../testing/landmarkReader';
+import { STYLISED_LANDMARK_GROUPS, STYLISED_LANDMARK_INDICES, type StylisedLandmarkGroup } from '../../mesh/stylised/landmarks';
 
 const rig = FOX_RIG;
 const N = rig.controlNames.length;
@@ -34,40 +35,9 @@ const pose = (e: CanonicalExpression) => keyPoseInto(rig, e, new Float32Array(N)
 const parts = (controls: ArrayLike<number>) => foxDeformInto(controls, createRigPartBuffer());
 
 /** Landmark positions (viewBox px, y down) of the fox at some control values. */
-class Face {
-  readonly p: Float32Array;
+class Face extends LandmarkReader {
   constructor(controls: ArrayLike<number>) {
-    this.p = foxLandmarkPositionsInto(controls, new Float32Array(2 * FOX_LANDMARK_COUNT));
-  }
-  x(mp: number): number {
-    return this.p[2 * STYLISED_LANDMARK_INDICES.indexOf(mp)];
-  }
-  y(mp: number): number {
-    return this.p[2 * STYLISED_LANDMARK_INDICES.indexOf(mp) + 1];
-  }
-  meanY(group: StylisedLandmarkGroup): number {
-    const g: readonly number[] = STYLISED_LANDMARK_GROUPS[group];
-    return g.reduce((s, mp) => s + this.y(mp), 0) / g.length;
-  }
-  one(group: StylisedLandmarkGroup): number {
-    return STYLISED_LANDMARK_GROUPS[group][0];
-  }
-  browY(): number {
-    return (this.meanY('leftBrowTop') + this.meanY('rightBrowTop')) / 2;
-  }
-  /** The brow points nearest the nose. */
-  innerBrowY(): number {
-    return (this.y(STYLISED_LANDMARK_GROUPS.leftBrowTop[2]) + this.y(STYLISED_LANDMARK_GROUPS.rightBrowTop[2])) / 2;
-  }
-  /** Lower lid minus upper lid (y down: positive while open). */
-  lidGap(side: 'left' | 'right'): number {
-    return side === 'left' ? this.meanY('leftLowerLid') - this.meanY('leftUpperLid') : this.meanY('rightLowerLid') - this.meanY('rightUpperLid');
-  }
-  mouthWidth(): number {
-    return this.x(this.one('mouthCornerLeft')) - this.x(this.one('mouthCornerRight'));
-  }
-  cornerY(): number {
-    return (this.y(this.one('mouthCornerLeft')) + this.y(this.one('mouthCornerRight'))) / 2;
+    super(foxLandmarkPositionsInto(controls, new Float32Array(2 * FOX_LANDMARK_COUNT)), 2, true);
   }
   eq5(): Float64Array {
     return geometricEq5(landmarks2dIntoMeshArray(this.p, new Float64Array(478 * 3)));

@@ -7,44 +7,12 @@ import { keyPoseInto } from './rig';
 import { STYLISED_DESIGNS } from './stylisedCharacter';
 import { FIGURE_POSE, StylisedFigure } from './stylisedFigure';
 import { buildHeadData, buildHeadGeometry, headData, landmarkPositionsInto, prepareHeadData } from './stylisedGeometry';
+import { LandmarkReader } from '../../../testing/landmarkReader';
 
 /** Landmark positions (head space, y up) of a design at some control values. */
-class Face {
-  private readonly p: Float32Array;
+class Face extends LandmarkReader {
   constructor(design: StylisedDesign, controls: ArrayLike<number>) {
-    this.p = landmarkPositionsInto(headData(design), controls, new Float32Array(STYLISED_LANDMARK_INDICES.length * 3));
-  }
-  private at(mp: number, c: number): number {
-    return this.p[3 * STYLISED_LANDMARK_INDICES.indexOf(mp) + c];
-  }
-  x(mp: number): number {
-    return this.at(mp, 0);
-  }
-  y(mp: number): number {
-    return this.at(mp, 1);
-  }
-  meanY(group: StylisedLandmarkGroup): number {
-    const g: readonly number[] = STYLISED_LANDMARK_GROUPS[group];
-    return g.reduce((s, mp) => s + this.y(mp), 0) / g.length;
-  }
-  one(group: StylisedLandmarkGroup): number {
-    return STYLISED_LANDMARK_GROUPS[group][0];
-  }
-  browY(): number {
-    return (this.meanY('leftBrowTop') + this.meanY('rightBrowTop')) / 2;
-  }
-  /** The brow points nearest the nose (along 0.25 of each brow). */
-  innerBrowY(): number {
-    return (this.y(STYLISED_LANDMARK_GROUPS.leftBrowTop[2]) + this.y(STYLISED_LANDMARK_GROUPS.rightBrowTop[2])) / 2;
-  }
-  lidGap(side: 'left' | 'right'): number {
-    return side === 'left' ? this.meanY('leftUpperLid') - this.meanY('leftLowerLid') : this.meanY('rightUpperLid') - this.meanY('rightLowerLid');
-  }
-  mouthWidth(): number {
-    return this.x(this.one('mouthCornerLeft')) - this.x(this.one('mouthCornerRight'));
-  }
-  cornerY(): number {
-    return (this.y(this.one('mouthCornerLeft')) + this.y(this.one('mouthCornerRight'))) / 2;
+    super(landmarkPositionsInto(headData(design), controls, new Float32Array(STYLISED_LANDMARK_INDICES.length * 3)), 3, false);
   }
 }
 
