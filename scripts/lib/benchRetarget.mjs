@@ -4,7 +4,8 @@
 // and in perceptual mode (round by round, one page, so load drift hits each alike). Reports the
 // retrieval in the tracking worker (retargetMs) and the shared expression network in the canonical
 // worker (expressionMs), median / p95, against the issue's bar (feature + retrieval ≤ 2 ms median),
-// and full-pipeline throughput with the perceptual character against landmarker-only (≥ 0.95).
+// and full-pipeline throughput with the perceptual character against landmarker-only (≥ 0.95),
+// with the landmarker's own time per frame and the main thread's drawing beside it (what the gap is made of).
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -33,7 +34,9 @@ export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds 
     await page.waitForFunction(() => window.mimic?.firstFaceMs() != null, null, { timeout: 60000 });
     const setMode = async (mode) => {
       await page.getByLabel('Retarget mode').selectOption(mode);
-      await page.waitForSelector(`[data-testid="retarget"][data-mode="${mode}"]:is([data-state="ready"], [data-state="off"])`, { timeout: 60000 });
+      // The picker says 'loading' until the worker answers for this mode; geometric may answer 'off'.
+      const settled = mode === 'geometric' ? ':is([data-state="ready"], [data-state="off"])' : ':is([data-state="ready"], [data-state="failed"])';
+      await page.waitForSelector(`[data-testid="retarget"][data-mode="${mode}"]${settled}`, { timeout: 60000 });
       const state = await page.getAttribute('[data-testid="retarget"]', 'data-state');
       if (mode !== 'geometric' && state !== 'ready') throw new Error(`${character}'s retarget pack did not load: ${await page.textContent('[data-testid="retarget"]')}`);
     };
@@ -76,6 +79,9 @@ export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds 
       expressionFeature: feature,
       featureAndRetrievalMedianMs: (retrieval?.medianMs ?? NaN) + (feature?.medianMs ?? 0),
       worker: { geometric: pooled(geo, 'worker'), perceptual: pooled(per, 'worker') },
+      // The main thread's drawing per result: what the full pipeline costs beside the worker (software WebGL here).
+      mainThread: { renderMesh: pooled([...geo, ...per], 'render:mesh'), renderCutout: pooled([...geo, ...per], 'render:cutout'), overlay: pooled([...geo, ...per], 'overlay') },
+      landmarksPerFrame: { landmarkerOnly: pooled(pick('landmarksOnly'), 'landmarks'), perceptual: pooled(per, 'landmarks') },
       landmarkerOnlyFps: lo,
       geometricFps: fps(geo),
       perceptualFps: fps(per),
@@ -96,6 +102,11 @@ export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds 
     row('shared expression network, canonical worker', feature);
     row('tracking worker per frame, geometric', report.worker.geometric);
     row('tracking worker per frame, perceptual', report.worker.perceptual);
+    row('landmarker per frame, landmarker-only phases', report.landmarksPerFrame.landmarkerOnly);
+    row('landmarker per frame, perceptual phases', report.landmarksPerFrame.perceptual);
+    row(`main thread: draw ${character} per result`, report.mainThread.renderMesh);
+    row('main thread: draw the cutout per result', report.mainThread.renderCutout);
+    row('main thread: overlay per result', report.mainThread.overlay);
     console.log(`\nfeature + retrieval ${report.featureAndRetrievalMedianMs.toFixed(3)} ms median   ${report.meetsLatencyBar ? 'PASS' : 'FAIL'} (≤ ${BAR.featureAndRetrievalMedianMs} ms)`);
     console.log(`landmarker-only ${lo.toFixed(2)} fps; full + ${character} geometric ${report.geometricFps.toFixed(2)} fps (ratio ${report.geometricRatio.toFixed(3)}); perceptual ${report.perceptualFps.toFixed(2)} fps (ratio ${report.perceptualRatio.toFixed(3)})   ${report.meetsThroughputBar ? 'PASS' : 'FAIL'} (≥ ${BAR.throughputRatio})`);
     console.log(`the character showed: ${report.shownModes.join(', ')} in the perceptual phases`);

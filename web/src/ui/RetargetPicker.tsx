@@ -31,7 +31,9 @@ interface Props {
 }
 
 export function RetargetPicker({ mode, onMode, status }: Props) {
-  const state = status?.state ?? 'loading';
+  // An answer for the mode before this one is stale: until the worker answers, it is loading.
+  const current = status !== null && status.mode === mode ? status : null;
+  const state = current?.state ?? 'loading';
   return (
     <div className="retarget-picker" data-testid="retarget" data-mode={mode} data-state={state}>
       <label>
@@ -43,8 +45,8 @@ export function RetargetPicker({ mode, onMode, status }: Props) {
         </select>{' '}
         <kbd>G</kbd>
       </label>
-      {status && status.state !== 'off' && (
-        <small className={`retarget-status retarget-${state}`} data-testid="retarget-status">{status.message}</small>
+      {current && current.state !== 'off' && (
+        <small className={`retarget-status retarget-${state}`} data-testid="retarget-status">{current.message}</small>
       )}
     </div>
   );
