@@ -19,6 +19,7 @@ import { RecognizerWiring, type ModelAnswer, type ModelOptions } from './recogni
 import { sessionSnapshot } from './sessionSnapshot';
 import { CHARACTER_PACKS_BASE } from '../models/manifest';
 import type { RetargetMode } from '../rig/retarget';
+import { stylisedRig } from '../characters/mesh/stylised/rigs';
 
 /** The stats name of each character kind's render time (made once, not a string per frame). */
 const RENDER_STAT = { cutout: 'render:cutout', mesh: 'render:mesh' } as const;
@@ -85,7 +86,7 @@ export class LiveSession implements SessionPort {
    * character's retarget pack and puts the chosen pose on every RigFrame (takes record it).
    */
   setRetarget(characterId: string | null, mode: RetargetMode) {
-    this.tracker.setRetarget(characterId, mode, CHARACTER_PACKS_BASE);
+    this.tracker.setRetarget(characterId, mode, CHARACTER_PACKS_BASE, characterId ? (stylisedRig(characterId)?.controlNames ?? null) : null);
   }
 
   /** Switch the canonical network (its own worker; the landmarker keeps running). */

@@ -84,7 +84,14 @@ export type ToWorker =
   | { readonly type: 'setRest' }
   | { readonly type: 'resetRest' }
   /** Retarget onto this character in this mode (its pack under packBaseUrl), or none with null. */
-  | { readonly type: 'setRetarget'; readonly characterId: string | null; readonly mode: RetargetMode; readonly packBaseUrl: string };
+  | {
+      readonly type: 'setRetarget';
+      readonly characterId: string | null;
+      readonly mode: RetargetMode;
+      readonly packBaseUrl: string;
+      /** The character's rig controls: a pack made for others (the rig changed since) is refused. */
+      readonly controlNames: readonly string[] | null;
+    };
 
 export type FromWorker =
   | { readonly type: 'ready'; readonly loadMs: number; readonly delegate: Delegate }

@@ -30,7 +30,7 @@ import { CanonicalCropper } from './canonicalCropper';
 import type { CanonicalReply, CropMessage } from '../canonical/protocol';
 import type { CanonicalResult } from '../canonical/result';
 import { createRetriever, type RetargetMode, type Retriever } from '../rig/retarget';
-import { packUrls, parseRetargetPack } from '../rig/retargetPack';
+import { fetchRetargetPack } from '../rig/retargetPack';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -93,15 +93,11 @@ const retrievers = new Map<string, Promise<Retriever>>();
 /** Bumped by every setRetarget, so a pack that finishes loading late never overrides a newer choice. */
 let retargetRequest = 0;
 
-function loadRetriever(characterId: string, packBaseUrl: string): Promise<Retriever> {
+function loadRetriever(characterId: string, packBaseUrl: string, controlNames: readonly string[] | null): Promise<Retriever> {
   let p = retrievers.get(characterId);
   if (!p) {
-    const urls = packUrls(packBaseUrl, characterId);
-    p = (async () => {
-      const [meta, bin] = await Promise.all([fetch(urls.meta), fetch(urls.binary)]);
-      if (!meta.ok || !bin.ok) throw new Error(`${characterId} has no retarget pack (${urls.meta}: HTTP ${meta.status}); run npm run setup, or build it with python -m training.characters.ship`);
-      return createRetriever(parseRetargetPack(await meta.json(), await bin.arrayBuffer()));
-    })();
+    // Checked against the character's rig: a pack made before its controls changed is refused, not mis-applied.
+    p = fetchRetargetPack(packBaseUrl, characterId, controlNames ?? undefined).then(createRetriever);
     // A failure is not remembered: the next attempt fetches again.
     p.catch(() => retrievers.delete(characterId));
     retrievers.set(characterId, p);
@@ -109,7 +105,7 @@ function loadRetriever(characterId: string, packBaseUrl: string): Promise<Retrie
   return p;
 }
 
-async function setRetarget(characterId: string | null, mode: RetargetMode, packBaseUrl: string) {
+async function setRetarget(characterId: string | null, mode: RetargetMode, packBaseUrl: string, controlNames: readonly string[] | null) {
   const request = ++retargetRequest;
   if (!characterId) {
     state = setRetargetTarget(state, null);
@@ -125,7 +121,7 @@ async function setRetarget(characterId: string | null, mode: RetargetMode, packB
   }
   if (!known) send({ type: 'retarget', status: { characterId, mode, state: 'loading', message: `Loading ${characterId}'s expression database…` } });
   try {
-    const retriever = await loadRetriever(characterId, packBaseUrl);
+    const retriever = await loadRetriever(characterId, packBaseUrl, controlNames);
     if (request !== retargetRequest) return;
     state = setRetargetTarget(state, { characterId, mode, retriever });
     const m = retriever.pack.meta;
@@ -250,7 +246,7 @@ self.onmessage = async (ev: MessageEvent<ToWorker>) => {
       }
       return;
     case 'setRetarget':
-      void setRetarget(msg.characterId, msg.mode, msg.packBaseUrl);
+      void setRetarget(msg.characterId, msg.mode, msg.packBaseUrl, msg.controlNames);
       return;
     case 'resetRest':
       state = clearRestPose(state);

@@ -269,8 +269,8 @@ export class TrackerClient {
    * Retarget onto `characterId` in `mode` (seed 001): the worker loads the character's retarget
    * pack from `packBaseUrl` (once) and answers with a RetargetStatus; null: no retargeting.
    */
-  setRetarget(characterId: string | null, mode: RetargetMode, packBaseUrl: string) {
-    this.post({ type: 'setRetarget', characterId, mode, packBaseUrl });
+  setRetarget(characterId: string | null, mode: RetargetMode, packBaseUrl: string, controlNames: readonly string[] | null = null) {
+    this.post({ type: 'setRetarget', characterId, mode, packBaseUrl, controlNames });
   }
 
   /** Take the performer's last frames as the rest pose. */

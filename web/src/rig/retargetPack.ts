@@ -129,6 +129,38 @@ export function parseRetargetPack(metaJson: unknown, binary: ArrayBuffer, contro
   };
 }
 
+async function fetchOk(url: string, what: string, missing: string): Promise<Response> {
+  let res: Response;
+  try {
+    // no-cache: a re-shipped pack is picked up at once (an unchanged one costs a 304).
+    res = await fetch(url, { cache: 'no-cache' });
+  } catch (err) {
+    throw new Error(`${what} could not be fetched from ${url} (${err instanceof Error ? err.message : String(err)}); is the Mimic server running?`);
+  }
+  if (res.status === 404) throw new Error(missing);
+  if (!res.ok) throw new Error(`${what} could not be fetched from ${url}: ${res.status} ${res.statusText}`);
+  return res;
+}
+
+/**
+ * Fetch and unpack `character`'s pack from where the app serves it, checked against the rig's
+ * `controlNames` when given; throws an Error whose message says what to do. `name` is how the
+ * messages call the character.
+ */
+export async function fetchRetargetPack(baseUrl: string, character: string, controlNames?: readonly string[], name = character): Promise<RetargetPack> {
+  const urls = packUrls(baseUrl, character);
+  const what = `${name}'s retarget pack`;
+  const missing = `${name} has no retarget pack at ${urls.meta}: make it with python -m training.characters.ship, then npm run setup copies it into the app`;
+  const [metaRes, binRes] = await Promise.all([fetchOk(urls.meta, what, missing), fetchOk(urls.binary, what, missing)]);
+  let meta: unknown;
+  try {
+    meta = await metaRes.json();
+  } catch {
+    throw new Error(`${urls.meta} is not JSON (a partial copy?): run npm run setup again`);
+  }
+  return parseRetargetPack(meta, await binRes.arrayBuffer(), controlNames);
+}
+
 /** Where the app serves a character's pack (setup copies models/characters/ there). */
 export function packUrls(baseUrl: string, character: string): { meta: string; binary: string } {
   const base = baseUrl.endsWith('/') ? baseUrl : `${baseUrl}/`;

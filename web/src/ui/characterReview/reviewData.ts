@@ -9,7 +9,7 @@ import { CANONICAL_LABELS } from '../../classify/canonicalLabels';
 import { DATABASE_VERSION, planDatabase, type DatabaseEntryPlan } from '../../characters/database/plan';
 import type { StylisedDesign } from '../../characters/mesh/stylised/design';
 import { STYLISED_DESIGNS } from '../../characters/mesh/stylised/stylisedCharacter';
-import { LABEL_SOURCES, packUrls, parseRetargetPack, type RetargetPack } from '../../rig/retargetPack';
+import { LABEL_SOURCES, fetchRetargetPack, type RetargetPack } from '../../rig/retargetPack';
 import type { Label, ReviewEntry } from './reviewModel';
 
 export interface DatabaseRef {
@@ -76,34 +76,12 @@ export function storedFor(doc: Pick<CharacterLabels, 'database' | 'relabels'>, d
   };
 }
 
-async function fetchOk(url: string, what: string, missing: string): Promise<Response> {
-  let res: Response;
-  try {
-    // no-cache: a re-shipped pack is picked up at once (an unchanged one costs a 304).
-    res = await fetch(url, { cache: 'no-cache' });
-  } catch (err) {
-    throw new Error(`${what} could not be fetched from ${url} (${err instanceof Error ? err.message : String(err)}); is the Mimic server running?`);
-  }
-  if (res.status === 404) throw new Error(missing);
-  if (!res.ok) throw new Error(`${what} could not be fetched from ${url}: ${res.status} ${res.statusText}`);
-  return res;
-}
-
 /** Everything the grid needs for `character`; throws an Error whose message says what to do. */
 export async function loadReviewData(character: string, baseUrl: string): Promise<ReviewData> {
   const design = STYLISED_DESIGNS.find((d) => d.rig.id === character);
   if (!design) throw new Error(`"${character}" is not a stylised mesh character; only Pip, Grumbold and Fennick have an expression database`);
   const name = design.rig.displayName;
-  const urls = packUrls(baseUrl, character);
-  const missing = `${name} has no retarget pack at ${urls.meta}: make it with python -m training.characters.ship, then npm run setup copies it into the app`;
-  const [metaRes, binRes] = await Promise.all([fetchOk(urls.meta, `${name}'s retarget pack`, missing), fetchOk(urls.binary, `${name}'s retarget pack`, missing)]);
-  let meta: unknown;
-  try {
-    meta = await metaRes.json();
-  } catch {
-    throw new Error(`${urls.meta} is not JSON (a partial copy?): run npm run setup again`);
-  }
-  const pack = parseRetargetPack(meta, await binRes.arrayBuffer(), design.rig.controlNames);
+  const pack = await fetchRetargetPack(baseUrl, character, design.rig.controlNames, name);
   const database = { seed: pack.meta.database.seed, count: pack.meta.database.count, planVersion: pack.meta.database.planVersion };
   const plans = planDatabase(design.rig, { seed: database.seed, count: database.count });
   const mismatch = planMismatch(pack, plans);
