@@ -131,3 +131,10 @@ export function normalizeFace(
     interocularPx: d,
   };
 }
+
+/** normalizeFace for landmarks as the landmarker's flat array (x, y, z interleaved, normalised image coordinates). */
+export function normalizeFlatFace(landmarks: ArrayLike<number>, imageWidthPx: number, imageHeightPx: number): FaceFrame | FeatureFailure {
+  const points: NormalizedPoint[] = [];
+  for (let i = 0; i + 2 < landmarks.length; i += 3) points.push({ x: landmarks[i], y: landmarks[i + 1], z: landmarks[i + 2] });
+  return normalizeFace(points, imageWidthPx, imageHeightPx);
+}

@@ -5,7 +5,7 @@
  * 100 × 100 grey crop.
  */
 import { makeCrop } from './crop';
-import { normalizeFace, type NormalizedPoint } from '../features/normalize';
+import { normalizeFlatFace } from '../features/normalize';
 import { cropPlacement, ferPlacement } from '../canonical/faceBox';
 import type { CanonicalModelInfo, CropPixels } from '../canonical/modelInfo';
 
@@ -27,9 +27,7 @@ export class CanonicalCropper {
   crop(image: CanvasImageSource, landmarks: ArrayLike<number>, widthPx: number, heightPx: number): CropPixels | null {
     const { size } = this.info;
     if (this.info.crop === 'aligned') {
-      const points: NormalizedPoint[] = [];
-      for (let i = 0; i + 2 < landmarks.length; i += 3) points.push({ x: landmarks[i], y: landmarks[i + 1], z: landmarks[i + 2] });
-      const frame = normalizeFace(points, widthPx, heightPx);
+      const frame = normalizeFlatFace(landmarks, widthPx, heightPx);
       if (!frame.ok) return null;
       return { data: makeCrop(image, frame.matrixPxToCrop), size, channels: 1 };
     }

@@ -25,7 +25,7 @@ import {
   type DecisionSettings,
   type DecisionState,
 } from '../classify/decision';
-import { extractFeatures, needsNoCrop, normalizeFace, type AffinePxToCrop, type AppearanceNeeds, type FeatureBlocks, type FeatureFailure, type FeatureSuccess, type GreyCrop, type NormalizedPoint } from '../features';
+import { extractFeatures, needsNoCrop, normalizeFlatFace, type AffinePxToCrop, type AppearanceNeeds, type FeatureBlocks, type FeatureFailure, type FeatureSuccess, type GreyCrop } from '../features';
 import type { FaceSelection } from './protocol';
 import {
   INITIAL_RETARGET_STATE,
@@ -191,9 +191,7 @@ export function faceFeatures(
   makeCrop: CropMaker | undefined,
   needs: AppearanceNeeds | null = null,
 ): FeatureSuccess | FeatureFailure {
-  const points: NormalizedPoint[] = [];
-  for (let i = 0; i + 2 < landmarks.length; i += 3) points.push({ x: landmarks[i], y: landmarks[i + 1], z: landmarks[i + 2] });
-  const frame = normalizeFace(points, widthPx, heightPx);
+  const frame = normalizeFlatFace(landmarks, widthPx, heightPx);
   if (!frame.ok) return frame;
   if (mode !== 'all') return extractFeatures(frame, blendshapes, null);
   const crop = makeCrop && !needsNoCrop(needs) ? makeCrop(image, frame.matrixPxToCrop) : null;

@@ -13,7 +13,7 @@ import { CANONICAL_LABELS } from '../classify/canonicalLabels';
 import type { RetargetMode, RetargetPose } from './retargetPose';
 import { DEFAULT_ONE_EURO, oneEuroVectorStep, type OneEuroVectorState } from '../smoothing/oneEuro';
 import { geometricEq5 } from '../features/geometry';
-import { normalizeFace, type NormalizedPoint } from '../features/normalize';
+import { normalizeFlatFace } from '../features/normalize';
 import { LABEL_SOURCES, type RetargetPack } from './retargetPack';
 import { REST_WINDOW_MS } from './rig';
 import { relativeGeometry } from './retrieval';
@@ -178,9 +178,7 @@ export function retrieve(r: Retriever, expression: ArrayLike<number> | null, rel
 
 /** eq. 5 of a face (landmarks in normalised image coordinates), or null when it cannot be measured. */
 export function faceEq5(landmarks: Float32Array, widthPx: number, heightPx: number): Float64Array | null {
-  const points: NormalizedPoint[] = [];
-  for (let i = 0; i + 2 < landmarks.length; i += 3) points.push({ x: landmarks[i], y: landmarks[i + 1], z: landmarks[i + 2] });
-  const frame = normalizeFace(points, widthPx, heightPx);
+  const frame = normalizeFlatFace(landmarks, widthPx, heightPx);
   return frame.ok ? geometricEq5(frame.landmarksCropPx) : null;
 }
 

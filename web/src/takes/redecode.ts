@@ -13,7 +13,7 @@
  * none: their frames are decoded by the set alone; `blendedFrames` says how many were blended).
  * Works in chunks, yielding to the event loop every ~30 ms.
  */
-import { extractFeatures, normalizeFace, type BlockName, type FeatureBlocks, type NormalizedPoint } from '../features';
+import { extractFeatures, normalizeFlatFace, type BlockName, type FeatureBlocks } from '../features';
 import { loadRecognizer, recognitionStep, type LoadedRecognizer } from '../inference/recognition';
 import { CANONICAL_LABELS } from '../classify/canonicalLabels';
 import { DEFAULT_DECISION_SETTINGS, INITIAL_DECISION_STATE, blendsWithCanonical, decideExpression, type RecogniserAnswer } from '../classify/decision';
@@ -98,10 +98,7 @@ function frameBlocks(frame: TakeFrame, blocks: readonly BlockName[], widthPx: nu
     return { blocks: out as unknown as FeatureBlocks, recomputed: false };
   }
   if (!frame.landmarks || (blocks.includes('blendshapes') && !frame.blendshapes)) return null;
-  const points: NormalizedPoint[] = [];
-  const lm = frame.landmarks;
-  for (let i = 0; i + 2 < lm.length; i += 3) points.push({ x: lm[i], y: lm[i + 1], z: lm[i + 2] });
-  const face = normalizeFace(points, widthPx, heightPx);
+  const face = normalizeFlatFace(frame.landmarks, widthPx, heightPx);
   if (!face.ok) return null;
   const f = extractFeatures(face, blocks.includes('blendshapes') ? frame.blendshapes : null, null);
   return f.ok ? { blocks: f.blocks, recomputed: true } : null;
