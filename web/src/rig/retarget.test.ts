@@ -3,7 +3,8 @@ import { describe, expect, it } from 'vitest';
 import { EQ5_NAMES } from '../features/geometry';
 import { seededUniform } from '../geometry/seededRandom';
 import { buildPack, randomEntries, type PackEntry } from '../testing/retargetPack';
-import { INITIAL_RETARGET_STATE, AUTO_NEUTRAL_FRAMES, calibrateRetargetNeutral, createRetriever, retargetStep, retrieve, type RetargetInput } from './retarget';
+import { DEFAULT_ONE_EURO, oneEuroVectorStep, type OneEuroVectorState } from '../smoothing/oneEuro';
+import { INITIAL_RETARGET_STATE, AUTO_NEUTRAL_FRAMES, DEFAULT_TRANSITION_FRAMES, calibrateRetargetNeutral, createRetriever, retargetStep, retrieve, type RetargetInput, type RetargetPose, type RetargetState } from './retarget';
 import { RetargetPackError, parseRetargetPack } from './retargetPack';
 import { deepexprDistances, scaledGeometry } from './retrieval';
 
@@ -31,6 +32,8 @@ describe('parseRetargetPack', () => {
     expect(() => parseRetargetPack(meta, binary, ['a', 'b'])).toThrow(/other controls.*training\.characters\.ship/);
     expect(() => parseRetargetPack({ ...meta, version: 9 }, binary)).toThrow(RetargetPackError);
     expect(() => parseRetargetPack({ ...meta, labels: ['joy'] }, binary)).toThrow(/canonical seven/);
+    expect(() => parseRetargetPack({ ...meta, expressionFeature: 'fc7' }, binary)).toThrow(/expressionFeature "fc7" is not one of decision, fc6/);
+    expect(() => parseRetargetPack({ ...meta, expressionFeature: 'decision' }, binary)).toThrow(/one value per canonical expression \(7\), not 16/);
     const bad = binary.slice(0);
     const labelOffset = bad.byteLength - 8; // label then labelSource, 5 bytes each, padded to 8
     new Uint8Array(bad)[labelOffset] = 42;
@@ -145,5 +148,65 @@ describe('retargetStep', () => {
     const calibrated = calibrateRetargetNeutral(s);
     expect(calibrated.calibrated).toBe(true);
     expect(calibrated.neutral![0]).toBeCloseTo(12, 6); // frames 17-29 (the last 400 ms), not the first ten
+  });
+});
+
+describe('retargetStep: a change of the retrieved label (seed 002 §4.3 key-frame transition)', () => {
+  const neutral = Array.from({ length: G }, () => 10);
+  const leftUp = neutral.map((v, j) => (j === 0 ? 15 : v));
+  const restPose = [0.2, 0, 0.6];
+  const surprisePose = [1, 0.8, 0];
+  const entries: PackEntry[] = [
+    { expression: [1, 1], geometry: Array.from({ length: G }, () => 0), controls: restPose, label: 'neutral' },
+    { expression: [1, 0], geometry: Array.from({ length: G }, (_, j) => (j === 0 ? 0.5 : 0)), controls: surprisePose, label: 'surprise' },
+  ];
+  const retriever = createRetriever(packOf(entries, { alpha: 0, beta: 1 }));
+  const SWAP = 25;
+  const FRAMES = 40;
+
+  /** Poses by frame (null before the neutral), and the state after each frame. */
+  function play(transitionFrames?: number) {
+    const settings = { characterId: 'pip', mode: 'perceptual' as const, mirror: false, ...(transitionFrames === undefined ? {} : { transitionFrames }) };
+    let s = INITIAL_RETARGET_STATE;
+    const poses: (RetargetPose | null)[] = [];
+    const states: RetargetState[] = [];
+    for (let i = 0; i < FRAMES; i++) {
+      let pose;
+      [s, pose] = retargetStep(s, frame(i, i < SWAP ? neutral : leftUp), retriever, settings);
+      poses.push(pose);
+      states.push(s);
+    }
+    return { poses, states };
+  }
+
+  it('spreads the jump over five frames, each at most a fifth of it, then rests on the new pose', () => {
+    const { poses, states } = play();
+    expect(DEFAULT_TRANSITION_FRAMES).toBe(5);
+    expect(poses[SWAP - 1]).toMatchObject({ label: 'neutral', controls: restPose });
+    for (let k = 1; k <= 5; k++) {
+      const [prev, cur] = [poses[SWAP + k - 2]!, poses[SWAP + k - 1]!];
+      expect(cur.label).toBe('surprise');
+      cur.controls.forEach((v, c) => {
+        const jump = Math.abs(surprisePose[c] - restPose[c]);
+        expect(Math.abs(v - prev.controls[c]), `frame ${k}, control ${c}`).toBeLessThanOrEqual(jump / 5 + 1e-4);
+        expect(v, `frame ${k}, control ${c}`).toBeCloseTo(restPose[c] + ((surprisePose[c] - restPose[c]) * k) / 5, 4);
+      });
+      expect(states[SWAP + k - 1].transition.step).toBe(k < 5 ? k : 0); // 0: handed over to One Euro
+    }
+    // Reached, and One Euro (seeded with it) stays there: no jump at the hand-over.
+    for (let i = SWAP + 4; i < FRAMES; i++) poses[i]!.controls.forEach((v, c) => expect(v, `frame ${i}`).toBeCloseTo(surprisePose[c], 4));
+    expect(play(5).poses).toEqual(poses); // absent setting = the default
+  });
+
+  it('with transitionFrames 0 is One Euro alone, as before', () => {
+    const { poses } = play(0);
+    let filter: OneEuroVectorState | null = null;
+    for (let i = 0; i < FRAMES; i++) {
+      if (!poses[i]) continue;
+      filter = oneEuroVectorStep(filter, i < SWAP ? restPose.map((v) => Math.round(v * 255) / 255) : surprisePose, i * 33, DEFAULT_ONE_EURO);
+      expect(poses[i]!.controls, `frame ${i}`).toEqual(Array.from(filter.values, (v) => Math.round(Math.min(1, Math.max(0, v)) * 1e4) / 1e4));
+    }
+    // One Euro alone moves more than a fifth of the jump on the swap frame: the pop the transition spreads.
+    expect(poses[SWAP]!.controls[0] - restPose[0]).toBeGreaterThan((surprisePose[0] - restPose[0]) / 5 + 0.05);
   });
 });

@@ -8,15 +8,22 @@
  * like deriveRig: the tracking worker runs it after the expression decision. The performer's
  * geometry is eq. 5 relative to their own neutral: the frames of "Set rest pose", or until then
  * the first frames with a face (as the rig's rest pose defaults).
+ *
+ * When the retrieved entry's label changes (joy → surprise) the controls would jump between key
+ * poses; instead they are interpolated over `transitionFrames` frames (seed 002 §4.3,
+ * rig/keyTransition.ts), and One Euro, seeded with each value the transition shows, takes over after.
  */
 import { CANONICAL_LABELS } from '../classify/canonicalLabels';
 import type { RetargetMode, RetargetPose } from './retargetPose';
-import { DEFAULT_ONE_EURO, oneEuroVectorStep, type OneEuroVectorState } from '../smoothing/oneEuro';
+import { DEFAULT_ONE_EURO, oneEuroVectorSeed, oneEuroVectorStep, type OneEuroVectorState } from '../smoothing/oneEuro';
 import { geometricEq5 } from '../features/geometry';
 import { normalizeFlatFace } from '../features/normalize';
 import { LABEL_SOURCES, type RetargetPack } from './retargetPack';
 import { REST_WINDOW_MS } from './rig';
 import { relativeGeometry } from './retrieval';
+import { DEFAULT_TRANSITION_FRAMES, INITIAL_KEY_TRANSITION, keyTransitionStep, type KeyTransitionState } from './keyTransition';
+
+export { DEFAULT_TRANSITION_FRAMES } from './keyTransition';
 
 /** geometric: today's blendshape mapping; perceptual: the retrieved pose; blend: retrieved pose, live jaw, lids and gaze on top. */
 export const RETARGET_MODES = ['geometric', 'perceptual', 'blend'] as const satisfies readonly RetargetMode[];
@@ -32,6 +39,8 @@ export interface RetargetSettings {
   readonly mode: RetargetMode;
   /** Characters mirror the performer: the performer's own left brow moves the character's own right. */
   readonly mirror: boolean;
+  /** Frames a change of the retrieved label is interpolated over (0: off, One Euro alone); absent: DEFAULT_TRANSITION_FRAMES. */
+  readonly transitionFrames?: number;
 }
 
 /** Frames with a face averaged into the automatic neutral before "Set rest pose". */
@@ -44,9 +53,15 @@ export interface RetargetState {
   /** Recent eq. 5 with their times (newest last) for the neutral. */
   readonly recent: readonly { readonly eq5: Float64Array; readonly timestampMs: number }[];
   readonly controls: OneEuroVectorState | null;
+  /**
+   * The key-frame transition (its progress is transition.step / transition.frames). Kept here, not
+   * in RetargetPose: poses are recorded in takes as they are. Only meaningful while `controls` is:
+   * whoever forgets the smoothing (a new source, another character) forgets it too.
+   */
+  readonly transition: KeyTransitionState;
 }
 
-export const INITIAL_RETARGET_STATE: RetargetState = { neutral: null, calibrated: false, recent: [], controls: null };
+export const INITIAL_RETARGET_STATE: RetargetState = { neutral: null, calibrated: false, recent: [], controls: null, transition: INITIAL_KEY_TRANSITION };
 
 export interface RetargetInput {
   readonly timestampMs: number;
@@ -56,7 +71,7 @@ export interface RetargetInput {
   readonly heightPx: number;
   /** The frame's eq. 5 when the recogniser already measured it. */
   readonly eq5: ArrayLike<number> | null;
-  /** The shared network's FC6 of the face (canonical worker), or null. */
+  /** The performer's expression in the pack's feature (pipeline.ts retargetExpression: the decided expression over the seven canonical ones, or the shared FC6), or null: geometry alone. */
   readonly expression: ArrayLike<number> | null;
 }
 
@@ -217,7 +232,7 @@ export function resetRetargetNeutral(state: RetargetState): RetargetState {
 
 /** A new source: keep the neutral (the same performer), forget the smoothing. */
 export function retargetNewSource(state: RetargetState): RetargetState {
-  return { ...state, recent: [], controls: null };
+  return { ...state, recent: [], controls: null, transition: INITIAL_KEY_TRANSITION };
 }
 
 /**
@@ -231,13 +246,13 @@ export function retargetStep(
   settings: RetargetSettings,
 ): [RetargetState, RetargetPose | null] {
   const eq5 = input.landmarks ? (input.eq5 ? Float64Array.from(input.eq5) : faceEq5(input.landmarks, input.widthPx, input.heightPx)) : null;
-  if (!eq5 || eq5.some((v) => !Number.isFinite(v))) return [{ ...state, controls: null }, null];
+  if (!eq5 || eq5.some((v) => !Number.isFinite(v))) return [{ ...state, controls: null, transition: INITIAL_KEY_TRANSITION }, null];
   const recent = [...state.recent.slice(-(RECENT_KEEP - 1)), { eq5, timestampMs: input.timestampMs }];
   let neutral = state.neutral;
   if (!neutral && recent.length >= AUTO_NEUTRAL_FRAMES) neutral = mean(recent.slice(0, AUTO_NEUTRAL_FRAMES).map((r) => r.eq5));
   const next: RetargetState = { ...state, recent, neutral };
   const pack = retriever?.pack;
-  if (settings.mode === 'geometric' || !retriever || !pack || pack.meta.character !== settings.characterId || !neutral) return [{ ...next, controls: null }, null];
+  if (settings.mode === 'geometric' || !retriever || !pack || pack.meta.character !== settings.characterId || !neutral) return [{ ...next, controls: null, transition: INITIAL_KEY_TRANSITION }, null];
 
   const query = relativeGeometry(settings.mirror ? mirrored(eq5) : eq5, settings.mirror ? mirrored(neutral) : neutral);
   const expression = input.expression && input.expression.length === pack.featureDim ? input.expression : null;
@@ -245,15 +260,24 @@ export function retargetStep(
   const c = pack.controlCount;
   const raw = new Float32Array(c);
   for (let k = 0; k < c; k++) raw[k] = pack.controls[entry * c + k] / 255;
-  const controls = oneEuroVectorStep(state.controls, raw, input.timestampMs, DEFAULT_ONE_EURO);
+  const smoothed = oneEuroVectorStep(state.controls, raw, input.timestampMs, DEFAULT_ONE_EURO);
+  const label = CANONICAL_LABELS[pack.label[entry]];
+  const [transition, shown] = keyTransitionStep(state.controls ? state.transition : INITIAL_KEY_TRANSITION, {
+    key: label,
+    target: raw,
+    smoothed: smoothed.values,
+    frames: settings.transitionFrames ?? DEFAULT_TRANSITION_FRAMES,
+  });
+  // While a transition shows its line, One Euro rests on it, so the hand-over does not jump back.
+  const controls = shown.progress > 0 ? oneEuroVectorSeed(shown.values, input.timestampMs) : smoothed;
   const pose: RetargetPose = {
     characterId: pack.meta.character,
     mode: settings.mode,
     entry: pack.index[entry],
-    label: CANONICAL_LABELS[pack.label[entry]],
+    label,
     labelSource: LABEL_SOURCES[pack.labelSource[entry]],
     controls: Array.from(controls.values, (v) => Math.round(Math.min(1, Math.max(0, v)) * 1e4) / 1e4),
     expressionUsed: expression !== null && pack.meta.alpha > 0,
   };
-  return [{ ...next, controls }, pose];
+  return [{ ...next, controls, transition }, pose];
 }

@@ -82,3 +82,12 @@ export function oneEuroVectorStep(
   }
   return { values, derivatives, timestampMs };
 }
+
+/**
+ * A vector filter resting at `values` at `timestampMs` (derivatives zero), so the next step smooths
+ * on from a value something else showed — a key-frame transition's last frame (rig/keyTransition.ts)
+ * — instead of jumping back to where the filter was.
+ */
+export function oneEuroVectorSeed(values: ArrayLike<number>, timestampMs: number): OneEuroVectorState {
+  return { values: Float32Array.from(values), derivatives: new Float32Array(values.length), timestampMs };
+}
