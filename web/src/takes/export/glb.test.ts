@@ -1,7 +1,12 @@
 // @vitest-environment node
 import { describe, expect, it } from 'vitest';
 import { GLTFLoader, type GLTF } from 'three/examples/jsm/loaders/GLTFLoader.js';
-import type { Mesh, NumberKeyframeTrack, QuaternionKeyframeTrack } from 'three';
+import type { Mesh, NumberKeyframeTrack, QuaternionKeyframeTrack, SkinnedMesh } from 'three';
+import { StylisedPoser } from '../../characters/mesh/stylised/framePose';
+import { FENNICK_DESIGN } from '../../characters/mesh/stylised/fennickDesign';
+import { GRUMBOLD_DESIGN } from '../../characters/mesh/stylised/grumboldDesign';
+import { PIP_DESIGN } from '../../characters/mesh/stylised/pipDesign';
+import { createRigScratch, rigFrameAt } from '../playback';
 import { CANONICAL_TRIANGLE_COUNT, CANONICAL_VERTEX_COUNT, type CanonicalFaceMesh } from '../../characters/mesh/canonicalMesh';
 import { MOCHI_MORPH_TARGETS } from '../../characters/mesh/mochiGeometry';
 import { makeTestTake } from '../testTake';
@@ -66,9 +71,9 @@ describe('takeToGlb: Mochi', () => {
   it('refuses cutouts and empty takes with a message', async () => {
     await expect(takeToGlb(makeTestTake({ frames: 5 }), 'fox')).rejects.toThrow(GLB_CUTOUT_MESSAGE);
     // A mesh character without a GLB writer is told apart from a cutout, with what to do instead.
-    await expect(takeToGlb(makeTestTake({ frames: 5 }), 'pip')).rejects.toThrow(glbUnsupportedMessage('pip'));
-    expect(glbUnsupportedMessage('pip')).toMatch(/export it as WebM or PNG/);
-    expect(['mesh:mochi', 'mesh:face-mesh', 'mesh:pip', 'cutout:fox'].map(hasGlbWriter)).toEqual([true, true, false, false]);
+    await expect(takeToGlb(makeTestTake({ frames: 5 }), 'semantic-face')).rejects.toThrow(glbUnsupportedMessage('semantic-face'));
+    expect(glbUnsupportedMessage('semantic-face')).toMatch(/export it as WebM or PNG/);
+    expect(['mesh:mochi', 'mesh:face-mesh', 'mesh:pip', 'mesh:grumbold', 'mesh:fennick', 'mesh:semantic-face', 'cutout:fox'].map(hasGlbWriter)).toEqual([true, true, true, true, true, false, false]);
     await expect(takeToGlb(makeTestTake({ frames: 0 }), 'mochi')).rejects.toThrow('this take has no frames: record something first');
   });
 });
@@ -99,3 +104,66 @@ describe('takeToGlb: face mesh', () => {
     expect(rms).toBeLessThan(0.01);
   });
 });
+
+describe('takeToGlb: the stylised characters', () => {
+  /** The take with a perceptual retarget pose for Pip on its second half (as the tracking worker records it). */
+  function retargetedTake() {
+    const take = makeTestTake({ frames: 40, fps: 30, character: { kind: 'mesh', id: 'pip' } });
+    const c = PIP_DESIGN.rig.controlNames.length;
+    const frames = take.frames.map((f, i) =>
+      i < 20 || !f.rig ? f : { ...f, rig: { ...f.rig, retarget: { characterId: 'pip', mode: 'perceptual' as const, entry: 7, label: 'surprise' as const, labelSource: 'construction' as const, controls: Array.from({ length: c }, (_, k) => (k % 3) / 4), expressionUsed: true } } },
+    );
+    return { ...take, frames };
+  }
+
+  it('Pip parses with GLTFLoader: a skinned head with the rig controls as morph targets, weights as the live character poses them, bones and eyes that move', async () => {
+    const take = retargetedTake();
+    const gltf = await parse(await takeToGlb(take, 'pip'));
+    let head: SkinnedMesh | null = null;
+    gltf.scene.traverse((o) => {
+      if ((o as SkinnedMesh).isSkinnedMesh) head = o as SkinnedMesh;
+    });
+    expect(head).not.toBeNull();
+    expect(head!.skeleton.bones.map((b) => b.name)).toEqual(['root', 'neck', 'head']);
+    const dict = head!.morphTargetDictionary!;
+    const names = PIP_DESIGN.rig.controlNames;
+    expect(Object.entries(dict).sort((a, b) => a[1] - b[1]).map(([k]) => k)).toEqual([...names]);
+
+    const clip = gltf.animations[0];
+    const weights = clip.tracks.find((t) => t.name.endsWith('.morphTargetInfluences')) as NumberKeyframeTrack;
+    const T = names.length;
+    expect(weights.times.length).toBe(40);
+    // Every frame's weights are what the live character draws (framePose.ts), the retarget pose included.
+    const poser = new StylisedPoser(PIP_DESIGN);
+    const scratch = createRigScratch();
+    for (const i of [0, 10, 19, 20, 30, 39]) {
+      const expected = poser.pose(rigFrameAt(take, i, scratch)).controls;
+      for (let k = 0; k < T; k++) expect(weights.values[i * T + k], `frame ${i} ${names[k]}`).toBeCloseTo(expected[k], 5);
+    }
+    // On the retargeted half the pose's controls show (the blinks excepted, which follow the live eyes when untracked).
+    const blinks = new Set([PIP_DESIGN.rig.roles.blinkL, PIP_DESIGN.rig.roles.blinkR]);
+    const pose = take.frames[30].rig!.retarget!.controls;
+    names.forEach((name, k) => {
+      if (!blinks.has(name)) expect(weights.values[30 * T + k], name).toBeCloseTo(pose[k], 5);
+    });
+    for (const name of ['neck.quaternion', 'head.quaternion', 'EyeLeft.quaternion', 'EyeRight.quaternion', 'Pip.position', 'Pip.scale']) {
+      expect(clip.tracks.some((t) => t.name === name), name).toBe(true);
+    }
+    const rot = clip.tracks.find((t) => t.name === 'head.quaternion') as QuaternionKeyframeTrack;
+    expect(rot.times.length).toBe(40);
+    // Yaw rises over the first second of the test take: the head bone turns about y.
+    expect(Math.abs(rot.values[30 * 4 + 1])).toBeGreaterThan(Math.abs(rot.values[1]) + 0.05);
+  });
+
+  it('Grumbold and Fennick export too, each with its own controls', async () => {
+    for (const design of [GRUMBOLD_DESIGN, FENNICK_DESIGN]) {
+      const gltf = await parse(await takeToGlb(makeTestTake({ frames: 6, character: { kind: 'mesh', id: design.rig.id } }), design.rig.id));
+      let dict: Record<string, number> | undefined;
+      gltf.scene.traverse((o) => {
+        if ((o as SkinnedMesh).isSkinnedMesh) dict = (o as SkinnedMesh).morphTargetDictionary;
+      });
+      expect(Object.keys(dict ?? {}).sort()).toEqual([...design.rig.controlNames].sort());
+    }
+  });
+});
+

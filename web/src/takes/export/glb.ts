@@ -9,6 +9,8 @@
  * - Face mesh: MediaPipe's canonical topology at rest (fitted as the character fits it) and the
  *   take's per-frame meshes as K "motion shape" morph targets with their weights (motionBasis.ts);
  *   head rotation and position are part of the landmarks, so the node itself does not move.
+ * - Pip, Grumbold, Fennick: stylisedGlb.ts (skinned head, rig controls as morph targets, the
+ *   retarget pose a take recorded).
  * Cutouts are 2D artwork: they get a clear error instead.
  */
 import { MESH_CHARACTERS } from '../../characters/mesh';
@@ -22,19 +24,21 @@ import type { Take } from '../format';
 import { createRigScratch, rigFrameAt } from '../playback';
 import { Pace } from './chunks';
 import { GlbBuilder, linearColor, quaternionYXZ } from './glbWriter';
+import { frameTimes, material, primitive, type GeometryLike } from './glbParts';
+import { STYLISED_GLB_CHARACTERS, stylisedGlb } from './stylisedGlb';
 import { fitMotionBasis } from './motionBasis';
 
 /** Characters a GLB can be made for. */
-export const GLB_CHARACTERS = [MOCHI_ID, FACE_MESH_ID] as const;
+export const GLB_CHARACTERS: readonly string[] = [MOCHI_ID, FACE_MESH_ID, ...STYLISED_GLB_CHARACTERS];
 
-export const GLB_CUTOUT_MESSAGE = 'GLB export is for mesh characters; choose Mochi or Face mesh (cutouts are 2D artwork: export them as WebM or PNG).';
+export const GLB_CUTOUT_MESSAGE = 'GLB export is for mesh characters; choose Mochi, Face mesh, Pip, Grumbold or Fennick (cutouts are 2D artwork: export them as WebM or PNG).';
 
 /** A mesh character whose GLB writer does not exist yet: what to do instead. */
 export const glbUnsupportedMessage = (characterId: string) =>
-  `GLB export is written for Mochi and Face mesh only; "${characterId}" has no GLB writer yet: export it as WebM or PNG, or choose Mochi or Face mesh.`;
+  `GLB export is written for Mochi, Face mesh, Pip, Grumbold and Fennick; "${characterId}" has no GLB writer yet: export it as WebM or PNG, or choose one of those.`;
 
 /** Whether `kind:id` (the export picker's value) has a GLB writer. */
-export const hasGlbWriter = (character: string) => (GLB_CHARACTERS as readonly string[]).some((id) => character === `mesh:${id}`);
+export const hasGlbWriter = (character: string) => GLB_CHARACTERS.some((id) => character === `mesh:${id}`);
 
 /** Motion shapes for the face mesh (more: closer to the live mesh, bigger file). */
 export const FACE_MESH_SHAPES = 24;
@@ -48,49 +52,6 @@ export interface GlbOptions {
 }
 
 const clamp = (v: number, lo: number, hi: number) => (Number.isFinite(v) ? (v < lo ? lo : v > hi ? hi : v) : 0);
-
-/** What any three.js geometry offers (read without importing three.js here). */
-interface GeometryLike {
-  getAttribute(name: string): { array: ArrayLike<number> } | undefined;
-  getIndex(): { array: ArrayLike<number> } | null;
-  morphAttributes: Record<string, { array: ArrayLike<number>; name: string }[] | undefined>;
-  dispose(): void;
-}
-
-function f32(a: ArrayLike<number>): Float32Array {
-  return a instanceof Float32Array ? a : Float32Array.from(a);
-}
-
-function indices(a: ArrayLike<number>, vertexCount: number): Uint16Array | Uint32Array {
-  if (a instanceof Uint16Array || a instanceof Uint32Array) return a;
-  return vertexCount <= 0xffff ? Uint16Array.from(a) : Uint32Array.from(a);
-}
-
-/** A glTF primitive from a geometry (position, normal, optional colour, indices). */
-function primitive(b: GlbBuilder, g: GeometryLike, material: number, withMorphs: boolean): Record<string, unknown> {
-  const pos = f32(g.getAttribute('position')!.array);
-  const attributes: Record<string, number> = { POSITION: b.accessor(pos, 'VEC3', { minMax: true, target: 'vertex' }) };
-  const nrm = g.getAttribute('normal');
-  if (nrm) attributes.NORMAL = b.accessor(f32(nrm.array), 'VEC3', { target: 'vertex' });
-  const col = g.getAttribute('color');
-  if (col) attributes.COLOR_0 = b.accessor(f32(col.array), 'VEC3', { target: 'vertex' });
-  // No UVs: Mochi has no textures (colours are per vertex and per material).
-  const p: Record<string, unknown> = { attributes, material, mode: 4 };
-  const idx = g.getIndex();
-  if (idx) p.indices = b.accessor(indices(idx.array, pos.length / 3), 'SCALAR', { target: 'index' });
-  if (withMorphs) {
-    p.targets = (g.morphAttributes.position ?? []).map((m) => ({ POSITION: b.accessor(f32(m.array), 'VEC3', { minMax: true, target: 'vertex' }) }));
-  }
-  return p;
-}
-
-function material(name: string, hex: number, extra: Record<string, unknown> = {}) {
-  return { name, pbrMetallicRoughness: { baseColorFactor: linearColor(hex), metallicFactor: 0, roughnessFactor: 0.8 }, ...extra };
-}
-
-function frameTimes(take: Take): Float32Array {
-  return Float32Array.from(take.frames, (f) => f.tMs / 1000);
-}
 
 async function mochiGlb(take: Take, pace: Pace): Promise<ArrayBuffer> {
   const n = take.frames.length;
@@ -278,5 +239,6 @@ export async function takeToGlb(take: Take, characterId: string, options: GlbOpt
   if (take.frames.length === 0) throw new Error('this take has no frames: record something first');
   if (characterId === MOCHI_ID) return mochiGlb(take, pace);
   if (characterId === FACE_MESH_ID) return faceMeshGlb(take, options, pace);
+  if (STYLISED_GLB_CHARACTERS.includes(characterId)) return stylisedGlb(take, characterId, pace);
   throw new Error(MESH_CHARACTERS.some((c) => c.id === characterId) ? glbUnsupportedMessage(characterId) : GLB_CUTOUT_MESSAGE);
 }

@@ -6,15 +6,13 @@
  * on the head bone, gaze on the eyes. Without WebGL it shows the stage's message like Mochi.
  */
 import type { Character, CharacterDebugState, MountOptions, RigFrame } from '../../types';
-import { blinkFromEyeOpen } from '../blendshapeMorphs';
 import { MeshStage, nextTask, round2 } from '../meshStage';
 import type { StylisedDesign } from './design';
 import { FENNICK_DESIGN } from './fennickDesign';
 import { GRUMBOLD_DESIGN } from './grumboldDesign';
 import { PIP_DESIGN } from './pipDesign';
-import { applyRigMapping, compileRigMapping, type CompiledRigMapping } from './rig';
-import { composeRetargetControls, type RoleIndex } from './retargetControls';
-import { FIGURE_POSE, StylisedFigure, clampPose } from './stylisedFigure';
+import { StylisedPoser } from './framePose';
+import { StylisedFigure } from './stylisedFigure';
 import { headData, prepareHeadData, type StylisedHeadData } from './stylisedGeometry';
 
 /** Every stylised design, in menu order. */
@@ -29,19 +27,14 @@ class StylisedCharacter implements Character {
   readonly displayName: string;
   readonly kind = 'mesh' as const;
 
-  /** Compiled once: the Mirror setting picks one per frame without recompiling. */
-  private readonly mirrored: CompiledRigMapping;
-  private readonly puppet: CompiledRigMapping;
+  /** The frame's controls, gaze and placement (framePose.ts; the GLB export poses the figure with the same). */
+  private readonly poser: StylisedPoser;
+  /** The controls last drawn (debug state, the jaw attribute). */
   private readonly controls: Float32Array;
-  /** The geometric mapping's controls, for blend mode's live jaw and lids. */
-  private readonly live: Float32Array;
   private retargetMode: 'geometric' | 'perceptual' | 'blend' = 'geometric';
   private retargetEntry = -1;
   private retargetLabel = '';
-  private readonly roleIndex: RoleIndex;
   private readonly jaw: number;
-  private readonly blinkL: number;
-  private readonly blinkR: number;
   private stage: MeshStage | null = null;
   private figure: StylisedFigure | null = null;
   private setup: Promise<void> | null = null;
@@ -51,14 +44,9 @@ class StylisedCharacter implements Character {
     const rig = design.rig;
     this.id = rig.id;
     this.displayName = rig.displayName;
-    this.mirrored = compileRigMapping(rig, true);
-    this.puppet = compileRigMapping(rig, false);
+    this.poser = new StylisedPoser(design);
     this.controls = new Float32Array(rig.controlNames.length);
-    this.live = new Float32Array(rig.controlNames.length);
-    this.jaw = rig.controlIndex[rig.roles.jaw];
-    this.blinkL = rig.controlIndex[rig.roles.blinkL];
-    this.blinkR = rig.controlIndex[rig.roles.blinkR];
-    this.roleIndex = { jaw: this.jaw, blinkL: this.blinkL, blinkR: this.blinkR };
+    this.jaw = this.poser.jaw;
   }
 
   mount(container: HTMLElement, options: MountOptions = {}): void {
@@ -106,33 +94,16 @@ class StylisedCharacter implements Character {
     const figure = this.figure;
     if (!stage || !figure) return;
     this.faceFound = rig.faceFound;
-    const c = this.controls;
-    const live = this.live;
-    applyRigMapping(rig.mirrored ? this.mirrored : this.puppet, rig.blendshapes, live);
-    if (rig.autoBlink) {
-      // Auto-blink lives in the screen-sided eye-open channels; own left is screen-right.
-      live[this.blinkL] = blinkFromEyeOpen(rig.eyeOpenScreenRight);
-      live[this.blinkR] = blinkFromEyeOpen(rig.eyeOpenScreenLeft);
-    }
-    const pose = rig.retarget;
-    const retargeted = pose !== undefined && pose.characterId === this.id && pose.controls.length === c.length;
-    const gazeLive = retargeted ? composeRetargetControls(c, live, pose, this.roleIndex, rig.autoBlink) : (c.set(live), true);
-    this.retargetMode = retargeted ? pose.mode : 'geometric';
-    this.retargetEntry = retargeted ? pose.entry : -1;
-    this.retargetLabel = retargeted ? pose.label : '';
-    figure.setControls(c);
+    const p = this.poser.pose(rig);
+    this.retargetMode = p.retargetMode;
+    this.retargetEntry = p.retargetEntry;
+    this.retargetLabel = p.retargetLabel;
+    this.controls.set(p.controls);
+    figure.setControls(p.controls);
     figure.setHeadRotation(rig.headPitchRad, rig.headYawRad, rig.headRollRad);
-    figure.setGaze(gazeLive ? rig.gazeX : 0, gazeLive ? rig.gazeY : 0);
-    const o = figure.object;
-    o.position.set(
-      clampPose(rig.headOffsetX * FIGURE_POSE.offsetGain, FIGURE_POSE.maxOffset),
-      this.design.view.offsetY + clampPose(rig.headOffsetY * FIGURE_POSE.offsetGain, FIGURE_POSE.maxOffset),
-      0,
-    );
-    const scale = Number.isFinite(rig.headScale) ? Math.min(FIGURE_POSE.maxScale, Math.max(FIGURE_POSE.minScale, rig.headScale)) : 1;
-    o.scale.setScalar(scale);
-    // Idle breathing while the performer is away, so the character does not freeze.
-    if (!rig.faceFound) o.position.y += 0.02 * Math.sin(rig.timestampMs / 650);
+    figure.setGaze(p.gazeX, p.gazeY);
+    figure.object.position.set(p.x, p.y, 0);
+    figure.object.scale.setScalar(p.scale);
     this.writeAttrs();
     stage.draw();
   }

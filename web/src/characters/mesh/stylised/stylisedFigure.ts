@@ -6,25 +6,10 @@
  */
 import { Bone, DataTexture, Group, Mesh, MeshBasicMaterial, MeshToonMaterial, NearestFilter, RedFormat, Skeleton, SkinnedMesh, type BufferGeometry } from 'three';
 import type { StylisedDesign } from './design';
+import { eyeRotation, headBoneRotations } from './framePose';
 import { buildEyeGeometries, buildHeadGeometry, type StylisedHeadData } from './stylisedGeometry';
 
-/** How far head pose moves the figure; damped and clamped so the head never leaves the panel. */
-export const FIGURE_POSE = {
-  maxAngle: 0.9,
-  /** Share of the head rotation the neck bone takes (the head bone turns the rest). */
-  neckShare: 0.3,
-  offsetGain: 0.6,
-  maxOffset: 0.5,
-  minScale: 0.85,
-  maxScale: 1.2,
-  gazeYaw: 0.35,
-  gazePitch: 0.25,
-} as const;
-
-/** Clamp, with non-finite input at 0 (a bad pose channel must not fling the head). */
-export function clampPose(v: number, limit: number): number {
-  return Number.isFinite(v) ? Math.max(-limit, Math.min(limit, v)) : 0;
-}
+export { FIGURE_POSE, clampPose } from './framePose';
 
 /** A four-step toon ramp (shadow, two mids, lit): flat cartoon bands under the stage's lights. */
 function toonBands(): DataTexture {
@@ -113,20 +98,17 @@ export class StylisedFigure {
    * to screen-right, roll + = counter-clockwise on screen); clamped, shared between neck and head.
    */
   setHeadRotation(pitch: number, yaw: number, roll: number): void {
-    const a = FIGURE_POSE.maxAngle;
-    const p = -clampPose(pitch, a);
-    const y = clampPose(yaw, a);
-    const r = clampPose(roll, a);
-    const n = FIGURE_POSE.neckShare;
-    this.bones.neck.rotation.set(n * p, n * y, n * r);
-    this.bones.head.rotation.set((1 - n) * p, (1 - n) * y, (1 - n) * r);
+    const { neck, head } = headBoneRotations(pitch, yaw, roll);
+    this.bones.neck.rotation.set(neck[0], neck[1], neck[2]);
+    this.bones.head.rotation.set(head[0], head[1], head[2]);
   }
 
   /** Gaze in [-1, 1] (+x towards screen-right, +y up). */
   setGaze(x: number, y: number): void {
-    const gx = clampPose(x, 1) * FIGURE_POSE.gazeYaw;
-    const gy = clampPose(y, 1) * FIGURE_POSE.gazePitch;
-    for (let i = 0; i < this.eyes.length; i++) this.eyes[i].rotation.set(-gy, this.eyeYaw[i] + gx, 0);
+    for (let i = 0; i < this.eyes.length; i++) {
+      const [ex, ey, ez] = eyeRotation(x, y, this.eyeYaw[i]);
+      this.eyes[i].rotation.set(ex, ey, ez);
+    }
   }
 
   dispose(): void {
