@@ -20,6 +20,8 @@ interface Sample {
   jaw: number;
   mode: string | null;
   label: string | null;
+  /** The frame's decided expression took part in the retrieval (a 'decision' pack, α > 0). */
+  expressionUsed: boolean;
 }
 
 /**
@@ -48,6 +50,7 @@ async function sampleFrames(page: Page) {
           jaw: bs[jaw],
           mode: m.getAttribute('data-retarget-mode'),
           label: m.getAttribute('data-retarget-label'),
+          expressionUsed: r.rig?.retarget?.expressionUsed === true,
         });
       });
     },
@@ -105,8 +108,12 @@ test('Pip retargets the performer perceptually: joy and surprise land on entries
     testInfo.annotations.push({ type: expression, description: `${shown.length} frames (smile at rest ${restSmile.toFixed(2)}); entries shown by label: ${JSON.stringify(labels)}` });
     expect((labels[expression] ?? 0) / shown.length, `${expression}: share of frames whose entry is labelled ${expression} (${JSON.stringify(labels)})`).toBeGreaterThan(0.5);
   }
-  // Every perceptual frame names the entry's expression.
+  // Every perceptual frame names the entry's expression; the performer's expression, as the app
+  // decided it (the canonical network's), took part on nearly all (not before its first answer).
   expect(drawn.every((s) => s.label && s.label.length > 0)).toBe(true);
+  const used = drawn.filter((s) => s.expressionUsed).length / drawn.length;
+  testInfo.annotations.push({ type: 'expression used', description: `${(100 * used).toFixed(0)} % of ${drawn.length} perceptual frames` });
+  expect(used, 'share of perceptual frames retrieved with the decided expression').toBeGreaterThan(0.9);
 
   // Blend, then geometric, live: the character follows on the next drawn frames.
   await page.getByLabel('Retarget mode').selectOption('blend');

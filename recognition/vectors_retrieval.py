@@ -6,7 +6,9 @@ Inputs are rounded to 9 significant digits before use and outputs when written.
 
 Layout: {format, version, generator, tolerance: {abs, rel}, cases: [{name, query: {features, eq5,
 neutral}, database: [{features, eq5, neutral, relevant}], expect: {distributionQuery, js: [N],
-relativeQuery, geometric: [N], runs: [{alpha, beta, distances: [N], score}]}}]}.
+relativeQuery, geometric: [N], runs: [{alpha, beta, distances: [N], score}]}}], canonicalDistributions:
+[{name, labels, posterior, expect: [7]}]} (the app's expression as a distribution over the seven
+canonical expressions: metrics.canonical_distribution).
 Match: |actual − expected| ≤ abs + rel·|expected|.
 """
 
@@ -18,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .retrieval.metrics import deepexpr_distances, expression_distribution, geometric_distances, geometry_scale, js_distance, normalised_rank, relative_geometry, scaled_geometry
+from .retrieval.metrics import canonical_distribution, deepexpr_distances, expression_distribution, geometric_distances, geometry_scale, js_distance, normalised_rank, relative_geometry, scaled_geometry
 from .vectors_file import render, vectors_main
 
 FORMAT = "mimic.retrieval-vectors"
@@ -76,6 +78,16 @@ def _case(name: str, seed: int, n: int, k: int = 16, m: int = 10, ties: bool = F
     return {"name": name, "query": query, "database": database, "expect": _expect(query, database)}
 
 
+#: The app's expression (labels, posterior) -> canonical distribution (metrics.canonical_distribution).
+_EXPRESSIONS = [
+    ("the canonical network's seven", ["neutral", "anger", "disgust", "fear", "joy", "sadness", "surprise"], [0.05, 0.1, 0.05, 0.1, 0.5, 0.1, 0.1]),
+    ("a calibration set in its own order", ["joy", "surprise", "anger", "sadness", "disgust", "fear", "neutral"], [0.6, 0.1, 0.05, 0.05, 0.05, 0.05, 0.1]),
+    ("synonyms and case add up", ["Neutral", "happy", "Joy", "angry"], [0.2, 0.3, 0.1, 0.4]),
+    ("custom labels are left out (smile names joy)", ["neutral", "wink", "smile", "mouth left"], [0.2, 0.5, 0.2, 0.1]),
+    ("no canonical label", ["wink", "mouth left"], [0.7, 0.3]),
+]
+
+
 def build_vectors() -> dict[str, Any]:
     cases = [
         _case("small database", 1, 6),
@@ -83,7 +95,10 @@ def build_vectors() -> dict[str, Any]:
         _case("duplicate entries tie", 3, 12, ties=True),
         _case("a closed mouth's neutral is zero", 4, 8, m=3, zero_neutral=True),
     ]
-    return {"format": FORMAT, "version": VERSION, "generator": GENERATOR, "tolerance": TOLERANCE, "cases": cases}
+    expressions = [{"name": n, "labels": labels, "posterior": post, "expect": [r9(x) for x in canonical_distribution(labels, post)]}
+                   for n, labels, post in _EXPRESSIONS]
+    return {"format": FORMAT, "version": VERSION, "generator": GENERATOR, "tolerance": TOLERANCE, "cases": cases,
+            "canonicalDistributions": expressions}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -14,6 +14,8 @@ torch = pytest.importorskip("torch")
 Image = pytest.importorskip("PIL.Image")
 
 from recognition.canonical.labels import CANONICAL_LABELS  # noqa: E402
+from recognition.evaluation.canonical import canonical_video_expressions  # noqa: E402
+from recognition.evaluation.networks import resolve_network  # noqa: E402
 from training.characters import retarget_eval as rt  # noqa: E402
 from training.characters.database import DatabaseError, database_names, load_database  # noqa: E402
 from training.characters.train import run as train_run  # noqa: E402
@@ -21,6 +23,9 @@ from training.characters.train import run as train_run  # noqa: E402
 EQ5 = 10
 CONTROLS = 12
 
+
+FACEAPI = resolve_network("faceapi").browser_id
+JOYFUL = [0.1, 0.05, 0.05, 0.05, 0.6, 0.05, 0.1]
 
 def _crop(label: int | None, rng) -> np.ndarray:
     """A face-ish picture whose expression is drawn as a bar at a label-dependent height."""
@@ -130,7 +135,7 @@ def _queries(rng, n_per_label=3):
                 p = np.full(7, 0.02)
                 p[li] = 0.88
                 qs.append({"source": f"{subject}-{label}", "subject": subject, "label": label, "eq5": (10 * (1 + 0.1 * li) + rng.normal(0, 0.05, EQ5)).tolist(),
-                           "cnn": rng.random(256).tolist(), "probabilities": p.tolist(), "blendshapes": {}})
+                           "cnn": rng.random(256).tolist(), "probabilities": p.tolist(), "expression": p.tolist(), "blendshapes": {}})
     return qs
 
 
@@ -142,8 +147,8 @@ def test_scoring_a_retargeting_gives_every_number_the_issue_asks_for(three_chara
     for i, q in enumerate(queries):
         Image.fromarray(_crop(CANONICAL_LABELS.index(q["label"]), rng)).save(geo / f"{i:05d}.png")
     r = rt.score(queries, "ann", geo, root=three_characters, log=lambda s: None)
-    assert r["expression_feature"] == "fc6" and set(r["variants"]) == {"posterior"}
-    for result in (r, r["variants"]["posterior"]):
+    assert r["expression_feature"] == "decision" and set(r["variants"]) == {"fc6"}
+    for result in (r, r["variants"]["fc6"]):
         assert result["alpha"] in rt.ALPHAS and result["beta"] == round(1 - result["alpha"], 1)
         assert set(result["per_label"]) == set(CANONICAL_LABELS)
         for s in [result["overall"], *result["per_label"].values()]:
@@ -154,8 +159,8 @@ def test_scoring_a_retargeting_gives_every_number_the_issue_asks_for(three_chara
     # The geometry of these queries is the database's (10 % per label index): geometry alone ranks
     # the right expression's entries near the top.
     assert r["overall"]["retrieval_score"]["geometric"] < 0.2
-    # The class posteriors name the expression: retrieval by them is near perfect on these characters.
-    assert r["variants"]["posterior"]["overall"]["retrieval_score"]["expression"] < r["overall"]["retrieval_score"]["geometric"] + 0.2
+    # The decided expressions name the expression: retrieval by them is near perfect on these characters.
+    assert r["overall"]["retrieval_score"]["expression"] < r["overall"]["retrieval_score"]["geometric"] + 0.2
     # The geometric renders show each query's expression, and the character CNN reads them.
     assert r["overall"]["fidelity"]["geometric"] > 0.5
 
@@ -164,8 +169,8 @@ def test_scoring_a_retargeting_gives_every_number_the_issue_asks_for(three_chara
     with pytest.raises(rt.RetargetEvalError, match=f"{len(queries) - 1} geometric renders for {len(queries)} queries"):
         (geo / f"{len(queries) - 1:05d}.png").unlink()
         rt.score(queries, "ann", geo, root=three_characters, log=lambda s: None)
-    with pytest.raises(rt.RetargetEvalError, match="no canonical probabilities"):
-        rt.score([{**q, "probabilities": None} for q in queries], "ann", geo, root=three_characters, log=lambda s: None)
+    with pytest.raises(rt.RetargetEvalError, match="has no expression: prepare the queries again"):
+        rt.score([{**q, "expression": None} for q in queries], "ann", geo, root=three_characters, log=lambda s: None)
 
 
 def test_choosing_the_weights_needs_two_other_characters(three_characters):
@@ -179,7 +184,7 @@ def test_prepare_takes_every_image_and_every_fifth_frame_of_an_interval(tmp_path
     (tmp_path / "clip.mp4").write_bytes(b"")
     (tmp_path / "m.csv").write_text("path,label,role,subject,start_s,end_s\nn.png,neutral,test,sam,,\nj.png,joy,test,sam,,\nclip.mp4,surprise,test,sam,1.0,2.0\nclip.mp4,smile,test,sam,3.0,4.0\n")
     rec = lambda t, face=1: json.dumps({"timestampMs": t, "faceCount": face, "features": {"eq5": [1.0] * EQ5, "cnn": [0.5] * 256},  # noqa: E731
-                                        "canonical": {"probabilities": [1 / 7] * 7}, "blendshapes": {"jawOpen": 0.1}})
+                                        "canonical": {"network": FACEAPI, "labels": list(CANONICAL_LABELS), "probabilities": JOYFUL}, "blendshapes": {"jawOpen": 0.1}})
     files = {}
     for name, lines in (("n.png", [rec(0)]), ("j.png", [rec(0, face=0)]), ("clip.mp4", [rec(t) for t in range(0, 5000, 100)])):
         f = tmp_path / f"{name}.jsonl"
@@ -191,6 +196,15 @@ def test_prepare_takes_every_image_and_every_fifth_frame_of_an_interval(tmp_path
     # "smile" is not a canonical expression.
     assert [x["label"] for x in q] == ["neutral", "surprise", "surprise"]
     assert [x["source"] for x in q[1:]] == ["clip.mp4@1000", "clip.mp4@1500"]
+    # Each query carries the app's expression over the seven: a still the network's own answer, a
+    # video frame its smoothed posterior as the app decides it (recognition.classify.decision).
+    assert q[0]["expression"] == pytest.approx(JOYFUL) and not q[0]["calibrated"]
+    smoothed = [e.posterior for e in canonical_video_expressions([np.array(JOYFUL)] * 50)]
+    assert q[1]["expression"] == pytest.approx(list(smoothed[10])) and q[2]["expression"] == pytest.approx(list(smoothed[15]))
+    assert q[2]["expression"][CANONICAL_LABELS.index("joy")] > q[1]["expression"][CANONICAL_LABELS.index("joy")]  # the HMM warms up
     (tmp_path / "m2.csv").write_text("path,label,role,subject,start_s,end_s\nj.png,joy,test,sam,,\n")
-    with pytest.raises(rt.RetargetEvalError, match="sam have no neutral row"):
+    with pytest.raises(rt.RetargetEvalError, match="sam have no neutral test row"):
         rt.plan(tmp_path / "m2.csv")
+    (tmp_path / "m3.csv").write_text("path,label,role,subject,start_s,end_s\nn.png,neutral,test,sam,,\nclip.mp4,wink,train,sam,0.0,1.0\n")
+    with pytest.raises(rt.RetargetEvalError, match="subject sam trains wink, which are not canonical expressions"):
+        rt.plan(tmp_path / "m3.csv")

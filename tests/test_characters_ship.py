@@ -125,25 +125,25 @@ def test_a_pack_parses_back_to_the_arrays_computed(shipped):
     root, out, data, result = shipped
     ann = load_database(root / "ann")
     doc = json.loads((out / "ann.pack.json").read_text())
-    assert doc["format"] == "mimic.retarget-pack" and doc["version"] == 1 and doc["character"] == "ann"
+    assert doc["format"] == "mimic.retarget-pack" and doc["version"] == 2 and doc["character"] == "ann"
     assert doc["database"] == {**_database(ann), "key": ann.manifest["key"]}
     assert doc["labels"] == list(CANONICAL_LABELS) and doc["labelSources"] == ["construction", "network", "user"]
-    assert doc["entries"] == 55 and doc["featureDim"] == 64 and doc["neutralEq5"] == list(ann.neutral_eq5)
+    assert doc["entries"] == 55 and doc["featureDim"] == 7 and doc["expressionFeature"] == "decision" and doc["neutralEq5"] == list(ann.neutral_eq5)
     assert doc["alpha"] == result["packs"]["ann"]["alpha"] and doc["beta"] == round(1 - doc["alpha"], 1)
     assert set(doc["alphaTuning"]) == {f"{0.1 * i:.1f}" for i in range(11)}
     assert doc["networks"] == {"shared": result["networks"]["head"], "characterCnn": result["networks"]["cnn"]}
     assert [(a["name"], a["dtype"], a["shape"]) for a in doc["binary"]["arrays"]] == [
-        ("index", "uint16", [55]), ("expression", "float32", [55, 64]), ("geometry", "float32", [55, 10]),
+        ("index", "uint16", [55]), ("expression", "float32", [55, 7]), ("geometry", "float32", [55, 10]),
         ("controls", "uint8", [55, 12]), ("label", "uint8", [55]), ("labelSource", "uint8", [55])]
 
     arrays = _parse(out / "ann.pack.json")
     assert 40 not in arrays["index"] and len(arrays["index"]) == 55  # no eq. 5: left out
-    # What the Python computes, again: FC6 through the shipped ONNX, the character CNN's reads.
-    fc6, _ = sh.onnx_outputs(out / sh.ONNX_FILE, hcnn_outputs(ann)[0])
+    # What the Python computes, again: the posterior through the shipped ONNX, the character CNN's reads.
+    _, posterior = sh.onnx_outputs(out / sh.ONNX_FILE, hcnn_outputs(ann)[0])
     from training.characters.models import character_networks
 
     nets = character_networks([load_database(root / n) for n in ("ann", "bob", "cy")], cache_dir=root / "networks", log=QUIET, data_dir=data)
-    expected = sh.pack_arrays(ann, fc6, sh._reads(ann, nets), {30: "joy", 2: "sadness"})
+    expected = sh.pack_arrays(ann, posterior, sh._reads(ann, nets), {30: "joy", 2: "sadness"})
     for name, a in expected.items():
         assert arrays[name].dtype == a.dtype and (arrays[name] == a).all(), name
     assert np.allclose(arrays["expression"].sum(1), 1, atol=1e-5) and (arrays["expression"] >= 0).all()
@@ -213,7 +213,7 @@ def test_the_committed_retarget_vectors_follow_the_reference_metrics():
 
 def _check_vectors(v: dict) -> None:
     expr, geo = np.array([e["expression"] for e in v["database"]]), np.array([e["geometry"] for e in v["database"]])
-    assert expr.shape[1] == 64 and geo.shape[1] == 10
+    assert expr.shape[1] == 7 and geo.shape[1] == 10
     scale = np.array(v["pack"]["geometryScale"])
     tol = v["tolerance"]
     for c in v["cases"]:

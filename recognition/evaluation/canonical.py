@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from recognition.canonical.blend import CANONICAL_PRIOR_WEIGHT
-from recognition.classify.decision import DecisionSettings, DecisionState, RecogniserAnswer, decide_expression
+from recognition.classify.decision import DecisionSettings, DecisionState, Expression, RecogniserAnswer, decide_expression
 from recognition.canonical.labels import CANONICAL_LABELS
 from recognition.canonical.smoothing import decide_canonical_frame, initial_canonical_smoother, smooth_canonical
 from recognition.classify.ensemble import initial_ensemble_state, score_ensembles
@@ -44,6 +44,9 @@ __all__ = [
     "BLEND_OBJECTIVE",
     "BlendPoint",
     "BlendFit",
+    "blended_image_expression",
+    "blended_video_expressions",
+    "canonical_video_expressions",
     "decode_canonical_video",
     "decide_canonical_image",
     "decode_blended_video",
@@ -61,20 +64,26 @@ _CV_FPS = 30.0
 Probabilities = np.ndarray | None
 
 
-def decode_canonical_video(probabilities: Sequence[Probabilities]) -> list[str | None]:
-    """Smoothed labels frame by frame, through the expression decision as the app runs it without a
-    set; a frame without a face (None) decides nothing and keeps the state."""
+def canonical_video_expressions(probabilities: Sequence[Probabilities]) -> list[Expression | None]:
+    """The app's expression of every frame without a set: the network's smoothed posterior through
+    the expression decision; a frame without a face (None) decides nothing and keeps the state."""
     s = initial_canonical_smoother()
     decision = DecisionState()
-    out: list[str | None] = []
+    out: list[Expression | None] = []
     for p in probabilities:
         if p is None:
             out.append(None)
             continue
         s, posterior, label = smooth_canonical(s, p)
         decision, e = decide_expression(decision, True, None, RecogniserAnswer.of(CANONICAL_LABELS, posterior, label))
-        out.append(e.label)
+        out.append(e)
     return out
+
+
+def decode_canonical_video(probabilities: Sequence[Probabilities]) -> list[str | None]:
+    """Smoothed labels frame by frame, through the expression decision as the app runs it without a
+    set; a frame without a face (None) decides nothing and keeps the state."""
+    return [None if e is None else e.label for e in canonical_video_expressions(probabilities)]
 
 
 def decide_canonical_image(p: Probabilities) -> str | None:
@@ -82,11 +91,11 @@ def decide_canonical_image(p: Probabilities) -> str | None:
     return None if p is None else decide_canonical_frame(p)
 
 
-def decode_blended_video(
+def blended_video_expressions(
     model: ExpressionModel, features: Sequence[np.ndarray | None], probabilities: Sequence[Probabilities], weight: float
-) -> list[str | None]:
-    """The app's per-frame decision with a blended set: both recognisers step on every frame with a
-    face; the label is their blend (or the set's alone on a frame the network did not answer)."""
+) -> list[Expression | None]:
+    """The app's per-frame expression with a blended set: both recognisers step on every frame with a
+    face; the expression is their blend (or the set's alone on a frame the network did not answer)."""
     if len(features) != len(probabilities):
         raise ValueError(f"{len(features)} feature frames but {len(probabilities)} probability frames")
     rs = initial_recognizer_state(model)
@@ -94,7 +103,7 @@ def decode_blended_video(
     decision = DecisionState()
     settings = DecisionSettings(blend_canonical=True, canonical_weight=weight)
     a = transition_matrix(model.hmm.params, model.n_labels)
-    out: list[str | None] = []
+    out: list[Expression | None] = []
     for x, p in zip(features, probabilities):
         if x is None:
             out.append(None)
@@ -105,11 +114,18 @@ def decode_blended_video(
             cs, posterior, label = smooth_canonical(cs, p)
             network = RecogniserAnswer.of(CANONICAL_LABELS, posterior, label)
         decision, e = decide_expression(decision, True, RecogniserAnswer.of(model.labels, r.posterior, r.label), network, settings)
-        out.append(e.label)
+        out.append(e)
     return out
 
 
-def decide_blended_image(model: ExpressionModel, x: np.ndarray | None, p: Probabilities, weight: float) -> str | None:
+def decode_blended_video(
+    model: ExpressionModel, features: Sequence[np.ndarray | None], probabilities: Sequence[Probabilities], weight: float
+) -> list[str | None]:
+    """The app's per-frame decision with a blended set (labels of blended_video_expressions)."""
+    return [None if e is None else e.label for e in blended_video_expressions(model, features, probabilities, weight)]
+
+
+def blended_image_expression(model: ExpressionModel, x: np.ndarray | None, p: Probabilities, weight: float) -> Expression | None:
     """A still: the set's softmax of its ensemble scores × the network's raw probabilities."""
     if x is None:
         return None
@@ -118,7 +134,13 @@ def decide_blended_image(model: ExpressionModel, x: np.ndarray | None, p: Probab
     own = RecogniserAnswer.of(model.labels, custom, model.labels[decode_label(custom, model.hmm.thresholds)])
     network = None if p is None else RecogniserAnswer.of(CANONICAL_LABELS, p, decide_canonical_frame(p))
     settings = DecisionSettings(blend_canonical=True, canonical_weight=weight)
-    return decide_expression(DecisionState(), True, own, network, settings)[1].label
+    return decide_expression(DecisionState(), True, own, network, settings)[1]
+
+
+def decide_blended_image(model: ExpressionModel, x: np.ndarray | None, p: Probabilities, weight: float) -> str | None:
+    """A still: the set's softmax of its ensemble scores × the network's raw probabilities."""
+    e = blended_image_expression(model, x, p, weight)
+    return None if e is None else e.label
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from recognition.canonical.labels import CANONICAL_LABELS, canonical_name
+
 EPS = 1e-12
 # Below this a neutral measurement is treated as this (a closed mouth's height is ~0 px).
 MIN_NEUTRAL = 1e-3
@@ -30,6 +32,23 @@ def expression_distribution(features: Sequence[float] | np.ndarray) -> np.ndarra
     """A feature vector as a distribution: negatives clipped to 0, a tiny floor, sum 1."""
     p = np.clip(np.asarray(features, dtype=np.float64), 0.0, None) + EPS
     return p / p.sum()
+
+
+def canonical_distribution(labels: Sequence[str], posterior: Sequence[float] | np.ndarray) -> np.ndarray:
+    """The app's expression posterior (over a set's labels, or the network's) as a distribution over
+    the seven canonical expressions in CANONICAL_LABELS order: each label's mass goes to its
+    canonical name (two labels with one name add up); labels that name no canonical expression are
+    left out and the rest renormalised. All zeros when no mass lands on a canonical expression."""
+    p = np.asarray(posterior, dtype=np.float64)
+    if p.shape != (len(labels),):
+        raise ValueError(f"{p.shape[0] if p.ndim == 1 else p.shape} posterior values for {len(labels)} labels")
+    out = np.zeros(len(CANONICAL_LABELS))
+    for lab, v in zip(labels, p):
+        c = canonical_name(lab)
+        if c is not None and np.isfinite(v) and v > 0:
+            out[CANONICAL_LABELS.index(c)] += v
+    total = out.sum()
+    return out / total if total > 0 else out
 
 
 def js_distance(p: np.ndarray, q: np.ndarray) -> float:

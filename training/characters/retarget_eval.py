@@ -41,7 +41,7 @@ import numpy as np
 from common.character_labels import LabelsError
 from recognition.canonical.labels import CANONICAL_LABELS
 from recognition.evaluation.manifest import ManifestError, parse_manifest
-from recognition.retrieval.metrics import expression_distribution, geometric_distances, geometry_scale, js_distances, normalised_rank, relative_geometry, scaled_geometry
+from recognition.retrieval.metrics import canonical_distribution, expression_distribution, geometric_distances, geometry_scale, js_distances, normalised_rank, relative_geometry, scaled_geometry
 
 from .database import DATABASE_DIR, DatabaseError, database_names, load_database
 
@@ -55,41 +55,99 @@ class RetargetEvalError(ValueError):
     pass
 
 
-def canonical_rows(manifest_path: Path):
+def _manifest(manifest_path: Path):
     try:
-        m = parse_manifest(manifest_path)
+        return parse_manifest(manifest_path)
     except ManifestError as e:
         raise RetargetEvalError(str(e)) from e
-    rows = [r for r in m.rows if r.label in CANONICAL_LABELS]
+
+
+def canonical_rows(manifest_path: Path):
+    """The test rows labelled with a canonical expression (the query frames), checked: every
+    subject has a neutral test row, and a subject with train rows trains canonical labels only."""
+    m = _manifest(manifest_path)
+    rows = [r for r in m.rows if r.role == "test" and r.label in CANONICAL_LABELS]
     if not rows:
-        raise RetargetEvalError(f"{manifest_path}: no row is labelled with a canonical expression ({', '.join(CANONICAL_LABELS)})")
+        raise RetargetEvalError(f"{manifest_path}: no test row is labelled with a canonical expression ({', '.join(CANONICAL_LABELS)})")
     subjects = {r.subject for r in rows}
     lacking = sorted(s for s in subjects if not any(r.subject == s and r.label == "neutral" for r in rows))
     if lacking:
-        raise RetargetEvalError(f"{manifest_path}: subject(s) {', '.join(lacking)} have no neutral row; the geometry is measured from each face's own neutral")
+        raise RetargetEvalError(f"{manifest_path}: subject(s) {', '.join(lacking)} have no neutral test row; the geometry is measured from each face's own neutral")
+    for s in m.subjects:
+        custom = sorted({r.label for r in s.train if r.label not in CANONICAL_LABELS})
+        if custom:
+            raise RetargetEvalError(f"{manifest_path}: subject {s.name} trains {', '.join(custom)}, which are not canonical expressions; "
+                                    "retargeting reads the performer's canonical expressions (train rows, if any, calibrate them as \"Teach Mimic your face\" does)")
     return rows
 
 
 def plan(manifest_path: Path) -> list[str]:
-    return sorted({str(r.path) for r in canonical_rows(manifest_path)})
+    """Every media file the queries or a subject's calibration (train rows) need analysed."""
+    canonical_rows(manifest_path)
+    return sorted({str(r.path) for r in _manifest(manifest_path).rows})
+
+
+def _expressions(subject, analyses: dict[str, str]) -> dict[str, list]:
+    """Per media file of the subject's test rows, the app's expression of every analysed frame
+    (recognition.classify.decision; None without a face): the canonical network's smoothed
+    posterior for a subject without train rows, the calibration set blended with it for a subject
+    with train rows — what FrameResult.expression carries in the app. Stills are one frame each."""
+    from recognition.evaluation import canonical as rec
+    from recognition.evaluation.networks import DEFAULT_NETWORK, resolve_network
+    from recognition.evaluation.run import DEFAULT_BLOCKS, EvalError, _train, _train_recordings, load_analysis
+    from recognition.classify.train import TrainConfig
+
+    network = resolve_network(DEFAULT_NETWORK)
+    # The set's feature blocks only where a set is trained; the network's probabilities always.
+    blocks = DEFAULT_BLOCKS if subject.train else None
+
+    def read(path: Path):
+        return load_analysis(Path(analyses[str(path)]), blocks, network)
+
+    model = None
+    try:
+        if subject.train:
+            recordings, _ = _train_recordings(subject, read)
+            model = _train(subject, recordings, DEFAULT_BLOCKS, TrainConfig())
+        out = {}
+        for path in {r.path for r in subject.test}:
+            a = read(path)
+            image = len(a.times) == 1 and any(r.path == path and r.media == "image" for r in subject.test)
+            if model is None:
+                out[str(path)] = [None if p is None else rec.Expression("", "canonical", CANONICAL_LABELS, p) for p in a.probabilities] if image \
+                    else rec.canonical_video_expressions(a.probabilities)
+            elif image:
+                out[str(path)] = [rec.blended_image_expression(model, a.features[0], a.probabilities[0], rec.CANONICAL_PRIOR_WEIGHT)]
+            else:
+                out[str(path)] = rec.blended_video_expressions(model, a.features, a.probabilities, rec.CANONICAL_PRIOR_WEIGHT)
+        return out
+    except EvalError as e:
+        raise RetargetEvalError(str(e)) from e
 
 
 def prepare(manifest_path: Path, analyses: dict[str, str]) -> list[dict]:
+    rows = canonical_rows(manifest_path)
+    subjects = {s.name: s for s in _manifest(manifest_path).subjects}
+    expressions = {name: _expressions(subjects[name], analyses) for name in sorted({r.subject for r in rows})}
     queries = []
-    for r in canonical_rows(manifest_path):
+    for r in rows:
         records = [json.loads(line) for line in Path(analyses[str(r.path)]).read_text().splitlines() if line.strip()]
+        decided = expressions[r.subject][str(r.path)]
         if r.media == "image":
-            picked = records[:1]
+            picked = list(enumerate(records[:1]))
         else:
-            inside = [x for x in records if (r.start_s is None or r.start_s <= x["timestampMs"] / 1000 < r.end_s)]
+            inside = [(i, x) for i, x in enumerate(records) if (r.start_s is None or r.start_s <= x["timestampMs"] / 1000 < r.end_s)]
             picked = inside[::VIDEO_STEP]
-        for x in picked:
+        for i, x in picked:
             f = x.get("features") or {}
             if x.get("faceCount", 0) < 1 or f.get("eq5") is None or f.get("cnn") is None:
                 continue
             probs = (x.get("canonical") or {}).get("probabilities")
+            e = decided[i]
             queries.append({"source": f"{r.path_text}@{x['timestampMs']}", "subject": r.subject, "label": r.label, "eq5": f["eq5"], "cnn": f["cnn"],
-                            "probabilities": probs, "blendshapes": x["blendshapes"]})
+                            "probabilities": probs, "blendshapes": x["blendshapes"],
+                            "expression": None if e is None or e.posterior is None else canonical_distribution(e.labels, e.posterior).tolist(),
+                            "calibrated": bool(subjects[r.subject].train)})
     if not queries:
         raise RetargetEvalError(f"{manifest_path}: the landmarker found no face in any labelled frame")
     return queries
@@ -126,10 +184,12 @@ class Side:
         return Side(self.expressions[mask], self.geometry[mask], list(self.labels[mask]), self.scale)
 
 
-#: What "expression feature" means: the shared network's FC6 for both sides (the seed's choice), or
-#: each side's own network's class posterior (face-api's for a human frame, the shared network's
-#: for a render): one distribution over the same seven expressions.
-FEATURE_KINDS = ("fc6", "posterior")
+#: What "expression feature" means. ``decision`` (the app's): the performer's expression as the app
+#: decides it (FrameResult.expression: the canonical network's smoothed posterior, or a calibration
+#: set blended with it) against the shared network's posterior of each render — one distribution
+#: over the same seven expressions on both sides. ``fc6`` (the seed's): the shared network's FC6 for
+#: both sides; kept as a variant, since FC6 trained on characters alone transfers poorly to faces.
+FEATURE_KINDS = ("decision", "fc6")
 
 
 def character_sides(db, nets, kind: str = "fc6") -> tuple[Side, np.ndarray, Side]:
@@ -207,8 +267,8 @@ def score(queries: list[dict], character: str, geometric_dir: Path, root: Path =
     relabels = applied_relabels(list(dbs.values()), data_dir=data_dir)
     nets = character_networks([dbs[n] for n in names], seed=seed, cache_dir=root / "networks", log=log, relabels=relabels)
     db = dbs[character]
-    if any(q.get("probabilities") is None for q in queries):
-        raise RetargetEvalError("a query frame has no canonical probabilities: analyse with the face-expression network (the cnn block)")
+    if any(q.get("expression") is None for q in queries):
+        raise RetargetEvalError("a query frame has no expression: prepare the queries again (python -m training.characters.retarget_eval prepare)")
     # Each side once per feature kind: every entry with eq. 5, and its key poses as a subset of it.
     sides = {kind: character_sides(db, nets, kind) for kind in FEATURE_KINDS}
     whole_idx = sides["fc6"][1]
@@ -237,12 +297,13 @@ def score(queries: list[dict], character: str, geometric_dir: Path, root: Path =
         if kind == "fc6":
             human_expr = _distributions(nets.expression_features(np.array([q["cnn"] for q in queries], np.float32)))
         else:
-            human_expr = _distributions(np.array([q["probabilities"] for q in queries], np.float64))
+            human_expr = _distributions(np.array([q["expression"] for q in queries], np.float64))
         rows = _rows(queries, keys, whole, whole_idx, human_expr, human_geo, alpha, beta, entry_label, geometric_reads, character, trusted)
         results[kind] = {"alpha": alpha, "beta": beta, "alpha_tuning": tuning, **_summaries(rows)}
-    main = results["fc6"]
-    return {"character": character, "expression_feature": "fc6", **main, "subjects": subjects,
-            "variants": {k: v for k, v in results.items() if k != "fc6"}}
+    main = results["decision"]
+    calibrated = sorted({q["subject"] for q in queries if q.get("calibrated")})
+    return {"character": character, "expression_feature": "decision", **main, "subjects": subjects, "calibrated_subjects": calibrated,
+            "variants": {k: v for k, v in results.items() if k != "decision"}}
 
 
 def _rows(queries, keys, whole, whole_idx, human_expr, human_geo, alpha, beta, entry_label, geometric_reads, character, trusted) -> list[dict]:

@@ -12,10 +12,14 @@ character CNN on every database in ``--root`` — key poses plus the user's rela
     shared_expression.onnx (+ .json sidecar)  the shared network's FC layers, input normalisation
                                folded in: features [N, 256] -> fc6 [N, 64], probabilities [N, 7];
                                checked with onnxruntime against torch on every database's features
-    <character>.pack.json + .pack.bin   per shipped character: every entry with eq. 5, its FC6
-                               distribution through that ONNX, relative geometry, controls, label
-                               and label source; α, β chosen on the other characters
-                               (retarget_eval.choose_weights, feature kind fc6); geometryScale
+    <character>.pack.json + .pack.bin   per shipped character: every entry with eq. 5, its
+                               expression distribution through that ONNX (``--expression-feature``:
+                               ``decision``, the default, its posterior over the seven expressions,
+                               which the browser compares with the performer's expression as the
+                               app decides it; ``fc6``, the seed's shared feature), relative
+                               geometry, controls, label and label source; α, β chosen on the
+                               other characters (retarget_eval.choose_weights, the same feature
+                               kind); geometryScale
                                (metrics.geometry_scale of the pack's geometry, which the browser's
                                retrieval divides by)
     MODEL_CARD_characters.md, SHA256SUMS (``sha256sum -c`` format; setup checks it)
@@ -70,7 +74,12 @@ OUTPUT_NAMES = ("fc6", "probabilities")
 #: onnxruntime against torch on the real features; float32 rounding is ~1e-6.
 TOLERANCE_ABS = 1e-4
 PACK_FORMAT = "mimic.retarget-pack"
-PACK_VERSION = 1
+PACK_VERSION = 2
+#: What a pack's expression distributions are (retarget_eval.FEATURE_KINDS): "decision" (the app's
+#: expression over the seven canonical expressions, against the shared network's posterior of each
+#: entry; chosen on Hopper's calibration take, a dev set no gate scores) or the seed's "fc6".
+EXPRESSION_FEATURES = ("decision", "fc6")
+DEFAULT_EXPRESSION_FEATURE = "decision"
 #: Seed of the networks and of choose_weights' query draw (retarget_eval.score's default).
 SEED = 0
 BATCH = 512
@@ -193,9 +202,10 @@ def write_sidecar(path: Path, check: dict, training: dict) -> dict:
 # Packs
 
 
-def pack_arrays(db, fc6: np.ndarray, reads: np.ndarray, relabels: dict[int, str]) -> dict[str, np.ndarray]:
-    """A character's pack arrays (docs/formats/retarget-pack.md) from every entry's FC6 (the ONNX's)
-    and the character CNN's reads; entries whose eq. 5 is undefined are left out."""
+def pack_arrays(db, expression: np.ndarray, reads: np.ndarray, relabels: dict[int, str]) -> dict[str, np.ndarray]:
+    """A character's pack arrays (docs/formats/retarget-pack.md) from every entry's expression
+    feature (the ONNX's posterior or FC6) and the character CNN's reads; entries whose eq. 5 is
+    undefined are left out."""
     if len(db) > np.iinfo(np.uint16).max + 1:
         raise ShipError(f"{db.character}: {len(db)} entries do not fit the pack's uint16 index")
     if db.controls.min() < 0 or db.controls.max() > 1:
@@ -204,7 +214,7 @@ def pack_arrays(db, fc6: np.ndarray, reads: np.ndarray, relabels: dict[int, str]
     labels, sources = entry_labels(db, reads, relabels)
     return {
         "index": idx.astype("<u2"),
-        "expression": np.stack([expression_distribution(f) for f in fc6[idx]]).astype("<f4"),
+        "expression": np.stack([expression_distribution(f) for f in expression[idx]]).astype("<f4"),
         "geometry": np.stack([relative_geometry(v, db.neutral_eq5) for v in db.eq5[idx]]).astype("<f4"),
         # Half up, as JavaScript's Math.round would.
         "controls": np.floor(db.controls[idx].astype(np.float64) * 255 + 0.5).astype(np.uint8),
@@ -224,7 +234,8 @@ PACK_ARRAYS = ("index", "expression", "geometry", "controls", "label", "labelSou
 DTYPES = {"uint8": "u1", "uint16": "<u2", "float32": "<f4"}
 
 
-def write_pack(out: Path, db, arrays: dict[str, np.ndarray], alpha: float, beta: float, tuning: dict, networks: dict) -> dict:
+def write_pack(out: Path, db, arrays: dict[str, np.ndarray], alpha: float, beta: float, tuning: dict, networks: dict,
+               feature: str = DEFAULT_EXPRESSION_FEATURE) -> dict:
     """<character>.pack.bin (the arrays back to back, each at a multiple of 4 bytes) and .pack.json."""
     blob = bytearray()
     listed = []
@@ -248,6 +259,7 @@ def write_pack(out: Path, db, arrays: dict[str, np.ndarray], alpha: float, beta:
         "geometryScale": [float(x) for x in pack_geometry_scale(db)],
         "labels": list(CANONICAL_LABELS),
         "labelSources": list(LABEL_SOURCES),
+        "expressionFeature": feature,
         "alpha": float(alpha), "beta": float(beta), "alphaTuning": tuning,
         "featureDim": int(arrays["expression"].shape[1]), "entries": int(len(arrays["index"])),
         "binary": {"file": bin_path.name, "sha256": sha256(bin_path), "bytes": bin_path.stat().st_size, "arrays": listed},
@@ -294,12 +306,14 @@ def _accuracy(pred: np.ndarray, y: np.ndarray) -> float:
 
 
 def ship(root: Path = DATABASE_DIR, out: Path = OUT_DIR, characters=SHIPPED, data_dir: Path | None = None,
-         cache_dir: Path | None = None, log=print) -> dict:
+         cache_dir: Path | None = None, feature: str = DEFAULT_EXPRESSION_FEATURE, log=print) -> dict:
     """Train or load the networks, export the ONNX, write every pack, the card and SHA256SUMS."""
     from .features import hcnn_outputs
     from .models import CNN_EPOCHS, HEAD_EPOCHS, applied_relabels, character_networks
     from .retarget_eval import choose_weights, tuning_heads
 
+    if feature not in EXPRESSION_FEATURES:
+        raise ShipError(f"expression feature {feature!r}: use one of {', '.join(EXPRESSION_FEATURES)}")
     root, out = Path(root), Path(out)
     cache_dir = root / "networks" if cache_dir is None else Path(cache_dir)
     names = database_names(root)
@@ -339,18 +353,18 @@ def ship(root: Path = DATABASE_DIR, out: Path = OUT_DIR, characters=SHIPPED, dat
         db = dbs[c]
         heads = tuning_heads(c, dbs, seed=SEED, cache_dir=cache_dir, relabels=relabels, log=log)
         others = [dbs[n] for n in names if n != c]
-        alpha, beta, tuning = choose_weights(others, nets, "fc6", seed=SEED, heads=heads, log=lambda s, c=c: log(f"{c}: {s}"))
+        alpha, beta, tuning = choose_weights(others, nets, feature, seed=SEED, heads=heads, log=lambda s, c=c: log(f"{c}: {s}"))
         log(f"{c}: the character CNN reads {len(db)} entries")
         reads = _reads(db, nets)
-        arrays = pack_arrays(db, fc6[c], reads, relabels[c])
-        doc = write_pack(out, db, arrays, alpha, beta, tuning, {"shared": nets.keys["head"], "characterCnn": nets.keys["cnn"]})
+        arrays = pack_arrays(db, fc6[c] if feature == "fc6" else probs[c], reads, relabels[c])
+        doc = write_pack(out, db, arrays, alpha, beta, tuning, {"shared": nets.keys["head"], "characterCnn": nets.keys["cnn"]}, feature)
         counts = {s: int((arrays["labelSource"] == k).sum()) for k, s in enumerate(LABEL_SOURCES)}
         packs[c] = {"alpha": alpha, "beta": beta, "tuning": tuning, "entries": doc["entries"], "sources": counts,
                     "cnnOnTrainingEntries": _accuracy(reads, trained[c]), "bytes": doc["binary"]["bytes"]}
         log(f"{c}: {doc['entries']} entries, α {alpha}, β {beta}, labels {', '.join(f'{k} {v}' for k, v in counts.items())}, "
             f"{c}.pack.bin {doc['binary']['bytes']} bytes")
 
-    (out / CARD_FILE).write_text(card_text(side, packs, names, CNN_EPOCHS))
+    (out / CARD_FILE).write_text(card_text(side, packs, names, CNN_EPOCHS, feature))
     written = sorted([ONNX_FILE, ONNX_FILE + ".json", CARD_FILE, *(f"{c}.pack.{x}" for c in characters for x in ("json", "bin"))])
     (out / SUMS_FILE).write_text("".join(f"{sha256(out / n)}  {n}\n" for n in written))
     stale = sorted(p.name for p in out.iterdir() if p.is_file() and p.name not in {*written, SUMS_FILE})
@@ -362,7 +376,7 @@ def ship(root: Path = DATABASE_DIR, out: Path = OUT_DIR, characters=SHIPPED, dat
     return {"packs": packs, "verification": check, "sizes": sizes, "networks": nets.keys}
 
 
-def card_text(side: dict, packs: dict, names: list[str], cnn_epochs: int) -> str:
+def card_text(side: dict, packs: dict, names: list[str], cnn_epochs: int, feature: str = DEFAULT_EXPRESSION_FEATURE) -> str:
     t = side["training"]
     err = side["verification"]["onnxruntime_vs_torch_max_abs"]
     rows = "\n".join(
@@ -385,8 +399,8 @@ Layout of every file: docs/formats/retarget-pack.md.
   already computes for every frame (its conv layers are kept as they are), with the input
   normalisation inside the graph. Outputs `fc6` (the feature human frames and character renders
   share) and `probabilities` (softmax over {', '.join(CANONICAL_LABELS)}).
-- `<character>.pack.json` + `.pack.bin` for {', '.join(packs)}: every database entry's FC6
-  distribution through that network, its eq. 5 geometry relative to the character's neutral, its
+- `<character>.pack.json` + `.pack.bin` for {', '.join(packs)}: every database entry's expression
+  distribution through that network ({"its posterior over the seven expressions, compared with the performer's expression as the app decides it" if feature == "decision" else "FC6"}), its eq. 5 geometry relative to the character's neutral, its
   rig controls and its label, and DeepExpr's α, β: what the browser needs to pick, for a
   performer's frame, the entry that minimises φ = α · JS + β · geometric distance.
 
@@ -398,7 +412,7 @@ Layout of every file: docs/formats/retarget-pack.md.
   (training.characters.models, cached as `{t['network']}`). Character CNN (grey 64 px, from
   scratch, {cnn_epochs} epochs): labels the entries that have neither a construction label nor a
   relabel.
-- α, β per character: retarget_eval.choose_weights, feature kind fc6, on the *other* characters'
+- α, β per character: retarget_eval.choose_weights, feature kind {feature}, on the *other* characters'
   key poses (each queried through a shared network trained without it), never on human faces;
   geometry compared in units of each database's spread (the pack's `geometryScale`).
 
@@ -514,10 +528,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=OUT_DIR, help="folder to write (default models/characters)")
     p.add_argument("--characters", default=",".join(SHIPPED), help=f"characters to ship (default {','.join(SHIPPED)})")
     p.add_argument("--data-dir", type=Path, default=None, help="data folder holding the user's relabels (default: MIMIC_DATA_DIR or data)")
+    p.add_argument("--expression-feature", choices=EXPRESSION_FEATURES, default=DEFAULT_EXPRESSION_FEATURE,
+                   help="decision: the app's expression against each entry's posterior (default); fc6: the seed's shared FC6 on both sides")
     a = p.parse_args(argv)
     started = time.time()
     try:
-        ship(a.root, a.out, [c for c in a.characters.split(",") if c], a.data_dir, log=lambda s: print(s, flush=True))
+        ship(a.root, a.out, [c for c in a.characters.split(",") if c], a.data_dir, feature=a.expression_feature, log=lambda s: print(s, flush=True))
     except (ShipError, DatabaseError, LabelsError, RetargetEvalError) as e:
         print(f"training.characters.ship: {e}", file=sys.stderr)
         return 2

@@ -24,6 +24,7 @@ import {
   withoutRestPose,
   type DecisionSettings,
   type DecisionState,
+  type Expression,
 } from '../classify/decision';
 import { extractFeatures, needsNoCrop, normalizeFlatFace, type AffinePxToCrop, type AppearanceNeeds, type FeatureBlocks, type FeatureFailure, type FeatureSuccess, type GreyCrop } from '../features';
 import type { FaceSelection } from './protocol';
@@ -37,6 +38,7 @@ import {
   type RetargetState,
   type Retriever,
 } from '../rig/retarget';
+import { canonicalDistribution } from '../rig/retrieval';
 
 /** What the landmarker reports for one frame, every face. */
 export interface RawFaces {
@@ -96,6 +98,20 @@ export const INITIAL_PIPELINE_STATE: PipelineState = {
   retarget: INITIAL_RETARGET_STATE,
   retargetTarget: null,
 };
+
+/**
+ * The performer's expression as the pack compares it: for a 'decision' pack, the frame's one
+ * expression (the canonical network's, or a calibration set blended with it) over the seven
+ * canonical expressions — null when nothing decided it or no label is canonical, so retrieval falls
+ * back to geometry; for an 'fc6' pack, the shared network's FC6 from the canonical worker.
+ */
+function retargetExpression(retriever: Retriever | null, expression: Expression, fc6: ArrayLike<number> | null): ArrayLike<number> | null {
+  if (!retriever) return null;
+  if (retriever.pack.meta.expressionFeature === 'fc6') return fc6;
+  if (!expression.posterior) return null;
+  const p = canonicalDistribution(expression.labels, expression.posterior);
+  return p.some((v) => v > 0) ? p : null;
+}
 
 /** Retarget onto a character (its retriever once its pack loaded), or none with null. */
 export function setRetargetTarget(state: PipelineState, target: PipelineState['retargetTarget']): PipelineState {
@@ -327,7 +343,7 @@ export function decideFrame(state: PipelineState, tracked: TrackedFrame, canonic
         widthPx: r.sourceWidthPx,
         heightPx: r.sourceHeightPx,
         eq5: features?.ok ? features.blocks.eq5 : null,
-        expression: face ? (canonical.expression ?? null) : null,
+        expression: face ? retargetExpression(target.retriever, expression, canonical.expression ?? null) : null,
       },
       target.retriever,
       { characterId: target.characterId, mode: target.mode, mirror: rig.mirrored },

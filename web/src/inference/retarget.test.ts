@@ -12,7 +12,8 @@ import { recordedFrame, withFace } from '../testing/recordedFace';
 import { TakeBuilder } from '../takes/builder';
 import { rigFrameAt } from '../takes/playback';
 import { parseTake, serializeTake } from '../takes/validate';
-import { INITIAL_PIPELINE_STATE, processFrame, setRestPose, setRetargetTarget, startNewSource, type PipelineState } from './pipeline';
+import { CANONICAL_LABELS } from '../classify/canonicalLabels';
+import { INITIAL_PIPELINE_STATE, processFrame, setRestPose, setRetargetTarget, startNewSource, type CanonicalInput, type PipelineState } from './pipeline';
 import type { FrameResult } from './frameResult';
 
 const G = EQ5_NAMES.length;
@@ -75,5 +76,33 @@ describe('the pipeline’s retarget stage', () => {
     const replayed = rigFrameAt(take, 13);
     expect(replayed.retarget).toEqual({ ...results[13].rig!.retarget!, controls: results[13].rig!.retarget!.controls.map((v) => Math.round(v * 1e5) / 1e5) });
     expect(() => parseTake(serializeTake(take).replace('"labelSource":"construction"', '"labelSource":"guess"'))).toThrow(/labelSource must be one of construction, network, user/);
+  });
+
+  it('a decision pack retrieves by the expression the frame decided (the canonical network’s), and falls back to geometry without one', () => {
+    // Two entries with the same geometry as the performer's neutral: only the expression tells them apart.
+    const one = (k: number) => Array.from({ length: 7 }, (_, j) => (j === k ? 1 : 0));
+    const JOY = CANONICAL_LABELS.indexOf('joy');
+    const decisionEntries: PackEntry[] = [
+      { expression: one(0), geometry: at(0, 0), controls: [0, 0, 0, 0], label: 'neutral' },
+      { expression: one(JOY), geometry: at(0, 0), controls: [0, 1, 0, 0], label: 'joy' },
+    ];
+    const built = buildPack('pip', decisionEntries, { alpha: 0.5, beta: 0.5 });
+    const decision = createRetriever(parseRetargetPack(built.meta, built.binary));
+    expect(decision.pack.meta.expressionFeature).toBe('decision');
+    const joy = Float64Array.from(one(JOY), (v) => (v ? 0.9 : 0.1 / 6));
+    const canonical: CanonicalInput = {
+      result: { labels: [...CANONICAL_LABELS], probabilities: Float32Array.from(joy), posterior: joy, label: 'joy' },
+      cnn: null,
+      expression: Float32Array.from({ length: 64 }, () => 1),
+    };
+    let s = setRetargetTarget(INITIAL_PIPELINE_STATE, { characterId: 'pip', mode: 'perceptual', retriever: decision });
+    let r!: FrameResult;
+    for (let i = 0; i < 12; i++) [s, r] = processFrame(s, recordedFrame(i), { landmarker: withFace }, canonical);
+    expect(r.expression.label).toBe('joy');
+    expect(r.rig?.retarget).toMatchObject({ label: 'joy', expressionUsed: true });
+    // No canonical answer: nothing decided an expression, geometry alone picks (the first of equals).
+    let t = setRetargetTarget(INITIAL_PIPELINE_STATE, { characterId: 'pip', mode: 'perceptual', retriever: decision });
+    for (let i = 0; i < 12; i++) [t, r] = processFrame(t, recordedFrame(i), { landmarker: withFace });
+    expect(r.rig?.retarget).toMatchObject({ label: 'neutral', expressionUsed: false });
   });
 });

@@ -6,11 +6,11 @@
 export const RETARGET_CHARACTERS = ['pip', 'grumbold', 'fennick'] as const;
 
 export const CHARACTER_PACK_FILES = {
-  'fennick.pack.bin': 'fabc54e10ba5b0cdf4cfe4bd93cdd3c52bed3d4269ce77052922ec00453672fb',
-  'fennick.pack.json': 'c432058d89bdad24e2fc8f048eb86c54fbdbc47f6c465ff294f3f38f3df446a0',
-  'grumbold.pack.bin': 'd446f6c4ac26b6d273710034a8a9ca9ab244f7da02f72d5cafc29f147293f0f2',
-  'grumbold.pack.json': '1e95c5c346e80837d46e7176a431ff237dbb4eb17b076f5998807a7c907edba0',
-  'pip.pack.bin': 'ee09f882824e02ad4c8a066a92e7a1df64bb29dca4ea41b46ac5db2796d6114c',
-  'pip.pack.json': 'e9b1a2359a916674196ccc6975aa5a1e76c9e3a3b8f16396ccf91395087447b3',
-  'shared_expression.onnx': 'ff13b8d2e5c9d83a96ec0d10d2ad887a458dbd8852cc2b394829f52fb301a4b3',
+  'fennick.pack.bin': 'b5b6e1650b034bf4eb29a11e3beb7cf61aeaca16fc5fabade7cb4df4e120be05',
+  'fennick.pack.json': 'e65ec2385b6aeede3a0ed717797234bf6def68c2944c7e04c1b15079a45cdb8f',
+  'grumbold.pack.bin': 'a5b35918d9d35cc663f66b7ccf4a11db3c7e53fdb03d7940af1031bfe30d4162',
+  'grumbold.pack.json': 'dab043b7cf6d15c6208138f54c0d8639cad394b4ca29742a949fbe78fe69f8b4',
+  'pip.pack.bin': '4e088b38e2f81e4c775cf9cf3fd6c82dcac28017a80f59a0b45d37b4ae922743',
+  'pip.pack.json': '2dd6b5871e69b90eb7b627ca060b944d9087c829ea25d1ba790903c3f492bb11',
+  'shared_expression.onnx': '38a58673e07b390c8e600616bb1c202af73f2ffcfaf0b25234cb218ff5b7aed5',
 } as const satisfies Record<string, string>;

@@ -7,7 +7,14 @@
 import { CANONICAL_LABELS } from '../classify/canonicalLabels';
 
 export const RETARGET_PACK_FORMAT = 'mimic.retarget-pack';
-export const RETARGET_PACK_VERSION = 1;
+export const RETARGET_PACK_VERSION = 2;
+/**
+ * What a pack's expression distributions are: 'decision', each entry's shared-network posterior over
+ * the seven canonical expressions, compared with the performer's expression as the app decides it
+ * (FrameResult.expression); 'fc6', the seed's shared FC6 on both sides (the canonical worker's).
+ */
+export const EXPRESSION_FEATURES = ['decision', 'fc6'] as const;
+export type ExpressionFeature = (typeof EXPRESSION_FEATURES)[number];
 export const LABEL_SOURCES = ['construction', 'network', 'user'] as const;
 export type LabelSource = (typeof LABEL_SOURCES)[number];
 
@@ -35,6 +42,7 @@ export interface RetargetPackMeta {
   readonly geometryScale: readonly number[];
   readonly labels: readonly string[];
   readonly labelSources: readonly string[];
+  readonly expressionFeature: ExpressionFeature;
   readonly alpha: number;
   readonly beta: number;
   readonly featureDim: number;
@@ -80,6 +88,8 @@ export function checkPackMeta(json: unknown, controlNames?: readonly string[]): 
   if (!isNumberArray(m.geometryScale, m.eq5Names.length) || m.geometryScale.some((v) => !(v > 0))) throw new RetargetPackError(`${who}: geometryScale must give a positive spread per eq. 5 measurement; ${again}`);
   if (!(typeof m.alpha === 'number' && typeof m.beta === 'number' && m.alpha >= 0 && m.beta >= 0 && m.alpha + m.beta > 0)) throw new RetargetPackError(`${who}: α and β must be non-negative and not both 0`);
   if (!(Number.isInteger(m.entries) && m.entries! > 0 && Number.isInteger(m.featureDim) && m.featureDim! > 0)) throw new RetargetPackError(`${who}: entries and featureDim must be positive whole numbers`);
+  if (!(EXPRESSION_FEATURES as readonly unknown[]).includes(m.expressionFeature)) throw new RetargetPackError(`${who}: expressionFeature ${JSON.stringify(m.expressionFeature)} is not one of ${EXPRESSION_FEATURES.join(', ')}; ${again}`);
+  if (m.expressionFeature === 'decision' && m.featureDim !== CANONICAL_LABELS.length) throw new RetargetPackError(`${who}: a 'decision' pack holds one value per canonical expression (${CANONICAL_LABELS.length}), not ${m.featureDim}; ${again}`);
   if (!m.binary || typeof m.binary.bytes !== 'number' || !Array.isArray(m.binary.arrays)) throw new RetargetPackError(`${who} describes no binary; ${again}`);
   return m as RetargetPackMeta;
 }

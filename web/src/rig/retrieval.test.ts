@@ -2,7 +2,7 @@
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { deepexprDistances, expressionDistribution, geometricDistance, geometryScale, jsDistance, normalisedRank, relativeGeometry, scaledGeometry } from './retrieval';
+import { canonicalDistribution, deepexprDistances, expressionDistribution, geometricDistance, geometryScale, jsDistance, normalisedRank, relativeGeometry, scaledGeometry } from './retrieval';
 
 interface Face {
   features: number[];
@@ -28,6 +28,7 @@ const VECTORS = JSON.parse(readFileSync(path.resolve(import.meta.dirname, '../..
   version: number;
   tolerance: { abs: number; rel: number };
   cases: Case[];
+  canonicalDistributions: { name: string; labels: string[]; posterior: number[]; expect: number[] }[];
 };
 const close = (actual: ArrayLike<number>, expected: readonly number[], what: string) => {
   expect(actual.length, what).toBe(expected.length);
@@ -36,6 +37,15 @@ const close = (actual: ArrayLike<number>, expected: readonly number[], what: str
     expect(Math.abs(actual[i] - expected[i]), `${what}[${i}]: ${actual[i]} vs ${expected[i]}`).toBeLessThanOrEqual(abs + rel * Math.abs(expected[i]));
   }
 };
+
+describe('the app\'s expression as a canonical distribution (tests/vectors/retrieval.v1.json)', () => {
+  for (const c of VECTORS.canonicalDistributions) {
+    it(c.name, () => close(canonicalDistribution(c.labels, c.posterior), c.expect, c.name));
+  }
+  it('refuses a posterior that does not match its labels', () => {
+    expect(() => canonicalDistribution(['joy', 'neutral'], [1])).toThrow(/1 posterior values for 2 labels/);
+  });
+});
 
 describe('retrieval vectors (tests/vectors/retrieval.v1.json)', () => {
   it('is the version this port reads', () => {

@@ -7,6 +7,8 @@
  * tests/vectors/retrieval.v1.json.
  */
 
+import { CANONICAL_LABELS, canonicalName } from '../classify/canonicalLabels';
+
 const EPS = 1e-12;
 /** Below this a neutral measurement is treated as this (a closed mouth's height is ~0 px). */
 const MIN_NEUTRAL = 1e-3;
@@ -21,6 +23,27 @@ export function expressionDistribution(features: ArrayLike<number>): Float64Arra
   }
   for (let i = 0; i < p.length; i++) p[i] /= sum;
   return p;
+}
+
+/**
+ * The app's expression posterior (a set's labels, or the network's) as a distribution over the
+ * seven canonical expressions in CANONICAL_LABELS order: each label's mass goes to its canonical
+ * name; labels that name none are left out and the rest renormalised. All zeros when no mass lands
+ * on a canonical expression. Writes into `out` when given (the tracking worker's per-frame buffer).
+ */
+export function canonicalDistribution(labels: readonly string[], posterior: ArrayLike<number>, out = new Float64Array(CANONICAL_LABELS.length)): Float64Array {
+  if (posterior.length !== labels.length) throw new Error(`${posterior.length} posterior values for ${labels.length} labels`);
+  out.fill(0);
+  let total = 0;
+  for (let i = 0; i < labels.length; i++) {
+    const c = canonicalName(labels[i]);
+    const v = posterior[i];
+    if (c === null || !(v > 0) || !Number.isFinite(v)) continue;
+    out[CANONICAL_LABELS.indexOf(c)] += v;
+    total += v;
+  }
+  if (total > 0) for (let k = 0; k < out.length; k++) out[k] /= total;
+  return out;
 }
 
 /** Jensen–Shannon distance (base 2) between two distributions of the same length, in [0, 1]. */

@@ -5,7 +5,7 @@
 import { CANONICAL_LABELS } from '../classify/canonicalLabels';
 import { EQ5_NAMES } from '../features/geometry';
 import { seededUniform } from '../geometry/seededRandom';
-import { LABEL_SOURCES, RETARGET_PACK_FORMAT, RETARGET_PACK_VERSION } from '../rig/retargetPack';
+import { LABEL_SOURCES, RETARGET_PACK_FORMAT, RETARGET_PACK_VERSION, type ExpressionFeature } from '../rig/retargetPack';
 
 export interface PackEntry {
   /** featureDim non-negative values (normalised to a distribution here). */
@@ -26,7 +26,11 @@ export interface BuiltPack {
 const align4 = (n: number) => Math.ceil(n / 4) * 4;
 
 /** A pack of these entries for `character` (its controls named c0, c1, …). */
-export function buildPack(character: string, entries: readonly PackEntry[], options: { alpha?: number; beta?: number; geometryScale?: number[] } = {}): BuiltPack {
+export function buildPack(
+  character: string,
+  entries: readonly PackEntry[],
+  options: { alpha?: number; beta?: number; geometryScale?: number[]; expressionFeature?: ExpressionFeature } = {},
+): BuiltPack {
   const n = entries.length;
   const d = entries[0].expression.length;
   const g = EQ5_NAMES.length;
@@ -74,6 +78,8 @@ export function buildPack(character: string, entries: readonly PackEntry[], opti
     geometryScale: options.geometryScale ?? Array.from({ length: g }, () => 1),
     labels: [...CANONICAL_LABELS],
     labelSources: [...LABEL_SOURCES],
+    // Seven values are a distribution over the canonical expressions (a 'decision' pack); other widths, FC6-like features.
+    expressionFeature: options.expressionFeature ?? (d === CANONICAL_LABELS.length ? 'decision' : 'fc6'),
     alpha: options.alpha ?? 0.5,
     beta: options.beta ?? 0.5,
     featureDim: d,
