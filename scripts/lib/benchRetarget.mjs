@@ -5,13 +5,15 @@
 // retrieval in the tracking worker (retargetMs) and the shared expression network in the canonical
 // worker (expressionMs), median / p95, against the issue's bar (feature + retrieval ≤ 2 ms median),
 // and full-pipeline throughput with the perceptual character against landmarker-only (≥ 0.95),
-// with the landmarker's own time per frame and the main thread's drawing beside it (what the gap is made of).
+// with the landmarker's own time per frame, the main thread's drawing and the cores each kind of Chromium
+// process used beside it (what the gap is made of: software WebGL draws in the GPU process).
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { ensureChromium, fakeCameraFlags, launchChromium } from './chromium.mjs';
 import { ROOT, run, setupApp } from './setup.mjs';
 import { startAppServer } from './appServer.mjs';
+import { chromiumCpuSeconds, coresBetween } from './processCpu.mjs';
 
 const BAR = { featureAndRetrievalMedianMs: 2, throughputRatio: 0.95 };
 
@@ -45,10 +47,12 @@ export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds 
       await page.evaluate((m) => window.mimic.setPipelineMode(m), pipeline);
       await sleep(1500);
       await page.evaluate(() => window.mimic.resetStats());
+      const cpu0 = chromiumCpuSeconds();
       await sleep(phaseSeconds * 1000);
+      const cores = coresBetween(cpu0, chromiumCpuSeconds(), phaseSeconds);
       const stats = await page.evaluate(() => window.mimic.stats());
       const shown = await page.getAttribute('[data-testid="mesh-character"]', 'data-retarget-mode');
-      return { pipeline, mode, shown, ...stats };
+      return { pipeline, mode, shown, cores, ...stats };
     };
     await sleep(2000);
     const plan = [['landmarksOnly', 'geometric'], ['full', 'geometric'], ['full', 'perceptual']];
@@ -82,6 +86,12 @@ export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds 
       // The main thread's drawing per result: what the full pipeline costs beside the worker (software WebGL here).
       mainThread: { renderMesh: pooled([...geo, ...per], 'render:mesh'), renderCutout: pooled([...geo, ...per], 'render:cutout'), overlay: pooled([...geo, ...per], 'overlay') },
       landmarksPerFrame: { landmarkerOnly: pooled(pick('landmarksOnly'), 'landmarks'), perceptual: pooled(per, 'landmarks') },
+      // Cores each kind of Chromium process used (every Chromium on the machine: run the bench alone).
+      cores: Object.fromEntries(['landmarksOnly', 'geometric', 'perceptual'].map((k) => {
+        const list = k === 'landmarksOnly' ? pick('landmarksOnly') : k === 'geometric' ? geo : per;
+        const types = [...new Set(list.flatMap((p) => Object.keys(p.cores)))];
+        return [k, Object.fromEntries(types.map((t) => [t, mean(list.map((p) => p.cores[t] ?? 0))]))];
+      })),
       landmarkerOnlyFps: lo,
       geometricFps: fps(geo),
       perceptualFps: fps(per),
@@ -107,6 +117,8 @@ export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds 
     row(`main thread: draw ${character} per result`, report.mainThread.renderMesh);
     row('main thread: draw the cutout per result', report.mainThread.renderCutout);
     row('main thread: overlay per result', report.mainThread.overlay);
+    const coreRow = (k) => ['renderer', 'gpu-process', 'browser', 'utility'].map((t) => `${t} ${(report.cores[k][t] ?? 0).toFixed(2)}`).join(', ');
+    for (const k of ['landmarksOnly', 'geometric', 'perceptual']) console.log(`cores used, ${k.padEnd(13)}: ${coreRow(k)}`);
     console.log(`\nfeature + retrieval ${report.featureAndRetrievalMedianMs.toFixed(3)} ms median   ${report.meetsLatencyBar ? 'PASS' : 'FAIL'} (≤ ${BAR.featureAndRetrievalMedianMs} ms)`);
     console.log(`landmarker-only ${lo.toFixed(2)} fps; full + ${character} geometric ${report.geometricFps.toFixed(2)} fps (ratio ${report.geometricRatio.toFixed(3)}); perceptual ${report.perceptualFps.toFixed(2)} fps (ratio ${report.perceptualRatio.toFixed(3)})   ${report.meetsThroughputBar ? 'PASS' : 'FAIL'} (≥ ${BAR.throughputRatio})`);
     console.log(`the character showed: ${report.shownModes.join(', ')} in the perceptual phases`);
