@@ -60,8 +60,8 @@ export default defineConfig({
     { name: 'performance', testMatch: /(canonical|expressions|takes)\.spec\.ts/, use: camera('test1') },
     // Canonical expressions performed in turn: perceptual retargeting (seed 001).
     { name: 'canonical-camera', testMatch: /retarget\.spec\.ts/, use: cameraFile(CANONICAL_TAKE) },
-    // Files, and the expression-database review grid (no camera needed).
-    { name: 'files', testMatch: /(files|character-review)\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
+    // Files, the expression-database review grid, and other sites' pages refused (no camera needed).
+    { name: 'files', testMatch: /(files|character-review|access)\.spec\.ts/, use: chromium(['--use-fake-ui-for-media-stream']) },
     // Batch mode launches its own Chromium through the analyze command, the expression databases
     // through the characters:db command.
     { name: 'batch', testMatch: /(batch|eval|character-database)\.spec\.ts/ },

@@ -16,6 +16,7 @@ import uvicorn
 from pydantic import ValidationError
 
 from server import db
+from server.access import Access
 from server.app import create_app
 from server.logs import configure_logging
 from server.settings import Settings, format_settings_error
@@ -38,7 +39,15 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--allow-remote",
         action="store_true",
         default=None,
-        help="allow a non-loopback --host, making Mimic reachable from other machines",
+        help="allow a non-loopback --host, making Mimic reachable from other machines; browsers there sign in "
+        "with the access token printed at start",
+    )
+    parser.add_argument(
+        "--allowed-host",
+        action="append",
+        dest="allowed_hosts",
+        metavar="NAME",
+        help="a host name browsers may use to reach this server besides its address (repeatable), e.g. behind a proxy",
     )
     return parser.parse_args(argv)
 
@@ -78,14 +87,19 @@ def _bind_error_message(exc: OSError, settings: Settings) -> str:
 class _Server(uvicorn.Server):
     """Prints the address once the app has started, so the line never appears for a failed start."""
 
-    def __init__(self, config: uvicorn.Config, url: str) -> None:
+    def __init__(self, config: uvicorn.Config, url: str, access: Access) -> None:
         super().__init__(config)
         self.url = url
+        self.access = access
 
     async def startup(self, sockets: list[socket.socket] | None = None) -> None:
         await super().startup(sockets=sockets)
         if self.started:
             print(f"Mimic is running at {self.url}", flush=True)
+            if self.access.remote:
+                # On stdout only (never in the log): whoever can read this terminal may sign in.
+                print(f"access token: {self.access.token}  (browsers on other machines sign in with it once)", flush=True)
+                print(f"or open {self.access.sign_in_url(self.url)}", flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -99,6 +113,7 @@ def main(argv: list[str] | None = None) -> int:
         "log_level": args.log_level,
         "log_format": args.log_format,
         "allow_remote": args.allow_remote,
+        "allowed_hosts": args.allowed_hosts,
     }
     try:
         settings = Settings(**{key: value for key, value in overrides.items() if value is not None})
@@ -121,14 +136,15 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_SETTINGS
 
     configure_logging(settings.log_level, settings.log_format)
+    app = create_app(settings)
     config = uvicorn.Config(
-        create_app(settings),
+        app,
         log_config=None,  # keep configure_logging's structured handler
         access_log=False,  # RequestLogMiddleware writes the per-request line
         lifespan="on",
         server_header=False,
     )
-    server = _Server(config, settings.url)
+    server = _Server(config, settings.url, app.state.access)
     try:
         server.run(sockets=[sock])
     finally:

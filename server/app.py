@@ -14,6 +14,7 @@ from fastapi import FastAPI
 from starlette.middleware.gzip import DEFAULT_EXCLUDED_CONTENT_TYPES, GZipMiddleware
 
 from server import __version__, db
+from server.access import Access, AccessMiddleware
 from server.api import create_api
 from server.headers import SecurityHeadersMiddleware
 from server.logs import RequestLogMiddleware, log_event
@@ -34,6 +35,9 @@ GZIP_EXCLUDED_TYPES = (*DEFAULT_EXCLUDED_CONTENT_TYPES, "application/wasm", "app
 
 def create_app(settings: Settings, training_function: TrainingFunction = DEFAULT_TRAINING_FUNCTION) -> FastAPI:
     """Build the ASGI app for ``settings``; the database is created or migrated when it starts.
+
+    Each call is one launch: ``app.state.access`` holds its session secret (and, in remote mode, the
+    access token to print), see server/access.py.
 
     ``training_function`` runs in each training job's worker process, so it must be a module-level
     function (the worker imports it by name).
@@ -66,11 +70,15 @@ def create_app(settings: Settings, training_function: TrainingFunction = DEFAULT
         log_event(log, "mimic stopped")
 
     app = FastAPI(title="Mimic", version=__version__, lifespan=lifespan, docs_url=None, redoc_url=None, openapi_url=None)
+    access = Access(settings)
+    app.state.access = access
     app.mount("/api", create_api())
     app.mount("/", WebApp(settings.web_dist))
-    # add_middleware wraps outermost last: the request log times everything, headers cover gzip output.
+    # add_middleware wraps outermost last: the request log times everything (refusals included),
+    # headers cover refusals and gzip output, and nothing refused reaches gzip or the app.
     app.add_middleware(GZipMiddleware, minimum_size=GZIP_MINIMUM_BYTES, compresslevel=GZIP_LEVEL,
                        exclude_content_types=GZIP_EXCLUDED_TYPES)
+    app.add_middleware(AccessMiddleware, access=access)
     app.add_middleware(SecurityHeadersMiddleware)
     app.add_middleware(RequestLogMiddleware)
     return app

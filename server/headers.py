@@ -9,12 +9,13 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 # included) can send camera frames or landmarks anywhere. 'wasm-unsafe-eval' lets MediaPipe compile
 # its WASM; blob: workers and media are how the tracker and recordings run. COOP + COEP make the page
 # cross-origin isolated, which SharedArrayBuffer (WASM threads) requires. Kept identical to
-# web/vite.config.ts's securityHeaders so dev and the served app behave the same.
+# web/vite.config.ts's securityHeaders so dev and the served app behave the same. frame-ancestors
+# 'none': no other site may frame the UI (and click through it on the user's behalf).
 SECURITY_HEADERS: dict[str, str] = {
     "Content-Security-Policy": (
         "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; connect-src 'self'; worker-src 'self' blob:; "
         "img-src 'self' data: blob:; media-src 'self' blob:; style-src 'self' 'unsafe-inline'; object-src 'none'; "
-        "base-uri 'self'"
+        "base-uri 'self'; frame-ancestors 'none'"
     ),
     "Cross-Origin-Opener-Policy": "same-origin",
     "Cross-Origin-Embedder-Policy": "require-corp",

@@ -9,10 +9,10 @@ from __future__ import annotations
 import ipaddress
 import os
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import Field, ValidationError, field_validator, model_validator
-from pydantic_settings import BaseSettings, SettingsConfigDict
+from pydantic import Field, SecretStr, ValidationError, field_validator, model_validator
+from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
 from common.data_folder import DATABASE_FILENAME
 
@@ -27,6 +27,8 @@ _FIELD_SOURCES = {
     "log_level": "--log-level / MIMIC_LOG_LEVEL",
     "log_format": "--log-format / MIMIC_LOG_FORMAT",
     "allow_remote": "--allow-remote / MIMIC_ALLOW_REMOTE",
+    "allowed_hosts": "--allowed-host / MIMIC_ALLOWED_HOSTS",
+    "access_token": "MIMIC_ACCESS_TOKEN",
     "max_upload_bytes": "MIMIC_MAX_UPLOAD_BYTES",
     "max_import_bytes": "MIMIC_MAX_IMPORT_BYTES",
     "training_workers": "MIMIC_TRAINING_WORKERS",
@@ -63,6 +65,17 @@ class Settings(BaseSettings):
     log_level: Literal["DEBUG", "INFO", "WARNING", "ERROR"] = "INFO"
     log_format: Literal["json", "text"] = "json"
     allow_remote: bool = Field(False, description="Explicit opt-in to listen on a non-loopback host.")
+    allowed_hosts: Annotated[tuple[str, ...], NoDecode] = Field(
+        (),
+        description="Host names (besides loopback and --host) that browsers may use to reach the server, "
+        "e.g. behind a proxy; comma-separated in MIMIC_ALLOWED_HOSTS.",
+    )
+    access_token: SecretStr | None = Field(
+        None,
+        min_length=16,
+        description="The token that signs a browser in when remote access is allowed; a fresh one is printed "
+        "at start when unset.",
+    )
     max_upload_bytes: int = Field(
         64 * 1024**2, ge=1024, description="Largest request body (a recording upload); bigger ones get 413."
     )
@@ -81,6 +94,24 @@ class Settings(BaseSettings):
         if not host:
             raise ValueError("host is empty; use 127.0.0.1 to listen on this machine only")
         return host
+
+    @field_validator("allowed_hosts", mode="before")
+    @classmethod
+    def _split_hosts(cls, value: object) -> object:
+        # The environment gives one string; the command line a list of --allowed-host values.
+        if isinstance(value, str):
+            value = value.split(",")
+        if isinstance(value, (list, tuple)):
+            return tuple(str(v).strip().lower() for v in value if str(v).strip())
+        return value
+
+    @field_validator("allowed_hosts")
+    @classmethod
+    def _plain_host_names(cls, hosts: tuple[str, ...]) -> tuple[str, ...]:
+        for host in hosts:
+            if any(c in host for c in "/:@ ") or not host.isascii():
+                raise ValueError(f"{host!r} is not a plain host name (no scheme, port or path), e.g. mimic.local")
+        return hosts
 
     @field_validator("log_level", "log_format", mode="before")
     @classmethod

@@ -6,10 +6,9 @@ from __future__ import annotations
 import os
 
 import pytest
-from fastapi.testclient import TestClient
 
 from server.app import create_app
-from tests.server_kit import make_settings
+from tests.server_kit import api_client, make_settings
 from tests.skip_policy import pytest_configure  # noqa: F401 (a hook: under npm test a skip fails the run)
 
 
@@ -27,5 +26,5 @@ def settings(tmp_path):
 
 @pytest.fixture
 def client(settings):
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         yield client

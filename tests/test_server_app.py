@@ -10,7 +10,8 @@ import sqlite3
 from contextlib import closing
 
 import pytest
-from fastapi.testclient import TestClient
+
+from tests.server_kit import api_client
 
 from server import __version__, db
 from server.app import create_app
@@ -44,7 +45,7 @@ def settings(tmp_path, web_dist):
 
 @pytest.fixture
 def client(settings):
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         yield client
 
 
@@ -71,13 +72,13 @@ def test_health_is_degraded_when_data_dir_cannot_be_written(client, settings, mo
 
 def test_database_created_on_first_start_and_kept_on_the_next(settings):
     assert not settings.db_path.exists()
-    with TestClient(create_app(settings)):
+    with api_client(create_app(settings)):
         pass
     with closing(sqlite3.connect(settings.db_path)) as conn:
         assert conn.execute("PRAGMA user_version").fetchone()[0] == db.SCHEMA_VERSION
         with conn:
             conn.execute("INSERT INTO meta (key, value) VALUES ('survives', 'restart')")
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         assert client.get("/api/health").json()["schemaVersion"] == db.SCHEMA_VERSION
     with closing(sqlite3.connect(settings.db_path)) as conn:
         assert conn.execute("SELECT value FROM meta WHERE key = 'survives'").fetchone()[0] == "restart"
@@ -204,7 +205,7 @@ def test_non_get_on_web_paths_is_405(client):
 
 def test_missing_web_build_explains_how_to_build(tmp_path):
     settings = Settings(data_dir=tmp_path / "data", web_dist=tmp_path / "no-dist")
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         for path in ("/", "/characters"):
             response = client.get(path)
             assert response.status_code == 503
@@ -216,7 +217,7 @@ def test_missing_web_build_explains_how_to_build(tmp_path):
 def test_build_appearing_while_running_is_served(tmp_path):
     dist = tmp_path / "dist"
     settings = Settings(data_dir=tmp_path / "data", web_dist=dist)
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         assert client.get("/").status_code == 503
         dist.mkdir()
         (dist / "index.html").write_text(INDEX_HTML)
@@ -238,7 +239,7 @@ def _log_lines(stream: io.StringIO) -> list[dict]:
 
 
 def test_logs_are_json_lines_with_status_and_duration(settings, log_stream):
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         client.get("/api/health")
         client.get("/api/unknown")
     lines = _log_lines(log_stream)  # every line must parse as JSON
@@ -260,7 +261,7 @@ def test_text_log_format_keeps_the_fields(settings):
     level = logging.getLogger().level
     handler = configure_logging("INFO", "text", stream)
     try:
-        with TestClient(create_app(settings)) as client:
+        with api_client(create_app(settings)) as client:
             client.get("/api/health")
     finally:
         logging.getLogger().removeHandler(handler)

@@ -6,7 +6,8 @@ import hashlib
 import json
 
 import pytest
-from fastapi.testclient import TestClient
+
+from tests.server_kit import api_client
 
 from common.model_install import install_model, models_dir
 from server.app import create_app
@@ -34,7 +35,7 @@ def settings(tmp_path):
 
 @pytest.fixture
 def client(settings):
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         yield client
 
 

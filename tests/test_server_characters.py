@@ -9,7 +9,8 @@ import json
 from unittest import mock
 
 import pytest
-from fastapi.testclient import TestClient
+
+from tests.server_kit import api_client
 
 from common.character_labels import labels_path, relabels_for
 from server.app import create_app
@@ -31,7 +32,7 @@ def settings(tmp_path):
 
 @pytest.fixture
 def client(settings):
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         yield client
 
 

@@ -14,13 +14,12 @@ from contextlib import closing
 
 import numpy as np
 import pytest
-from fastapi.testclient import TestClient
 
 from recognition.classify.model import model_from_json
 from recognition.classify.train import train_expression_model
 from recognition.features.schema import FEATURE_SCHEMA_VERSION, block_size
 from server.app import create_app
-from tests.server_kit import make_settings
+from tests.server_kit import api_client, make_settings
 
 BLOCKS = ["eq5", "mesh", "blendshapes"]  # 103 values: trains in well under a second
 EXPRESSIONS = ["wink", "smile", "tongue out"]
@@ -246,7 +245,7 @@ def test_new_set_defaults_to_every_schema_block(client):
 
 def test_jobs_run_in_worker_processes_several_at_once(tmp_path):
     settings = make_settings(tmp_path, training_workers=2)
-    with TestClient(create_app(settings, training_function=train_after_pause)) as client:
+    with api_client(create_app(settings, training_function=train_after_pause)) as client:
         sets = [fill_set(client, create_set(client, name=f"s{i}"), seed=i) for i in range(3)]
         jobs = [train(client, s["id"]) for s in sets]
         deadline = time.monotonic() + 30
@@ -270,7 +269,7 @@ def test_jobs_run_in_worker_processes_several_at_once(tmp_path):
 
 def test_killed_worker_fails_the_job_and_keeps_the_previous_model(tmp_path):
     settings = make_settings(tmp_path)
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         s = fill_set(client, create_set(client))
         first = wait_job(client, train(client, s["id"])["id"])
         assert first["status"] == "succeeded"
@@ -278,7 +277,7 @@ def test_killed_worker_fails_the_job_and_keeps_the_previous_model(tmp_path):
         document = client.get(f"/api/models/{first['modelId']}/document").content
 
     # Same data folder, a training function that never returns: the worker is killed mid-training.
-    with TestClient(create_app(settings, training_function=train_forever)) as client:
+    with api_client(create_app(settings, training_function=train_forever)) as client:
         job = train(client, s["id"])
         running = wait_job(client, job["id"], timeout=30, until=("running",))
         deadline = time.monotonic() + 30
@@ -302,7 +301,7 @@ def test_killed_worker_fails_the_job_and_keeps_the_previous_model(tmp_path):
 
 def test_training_error_is_reported_on_the_job(tmp_path):
     settings = make_settings(tmp_path)
-    with TestClient(create_app(settings, training_function=train_and_raise)) as client:
+    with api_client(create_app(settings, training_function=train_and_raise)) as client:
         s = fill_set(client, create_set(client))
         failed = wait_job(client, train(client, s["id"])["id"])
         assert failed["status"] == "failed"
@@ -314,7 +313,7 @@ def test_training_error_is_reported_on_the_job(tmp_path):
 
 
 def test_restart_fails_interrupted_jobs_and_sweeps_unreferenced_files(tmp_path, settings):
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         s = fill_set(client, create_set(client))
     with closing(sqlite3.connect(settings.db_path)) as conn, conn:
         conn.execute(
@@ -326,7 +325,7 @@ def test_restart_fails_interrupted_jobs_and_sweeps_unreferenced_files(tmp_path, 
     (settings.data_dir / "models" / ".tmp-crashed").write_bytes(b"half")
     (settings.data_dir / "recordings" / "orphan.npz").write_bytes(b"never committed")
     kept = [n for n in stored_files(settings, "recordings") if n != "orphan.npz"]
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         job = client.get("/api/jobs").json()[0]
         assert job["status"] == "failed" and "server stopped" in job["error"]
         assert stored_files(settings, "models") == [] and stored_files(settings, "recordings") == kept
@@ -420,7 +419,7 @@ def test_a_retake_that_fails_validation_keeps_the_old_take(client, settings, win
 
 def test_oversized_uploads_are_refused_before_being_read(tmp_path):
     settings = make_settings(tmp_path, max_upload_bytes=4096)
-    with TestClient(create_app(settings)) as client:
+    with api_client(create_app(settings)) as client:
         s = create_set(client, expressions=["wink"])
         url = f"/api/expressions/{s['expressions'][1]['id']}/recordings"
         body = json.dumps(_frames()).encode()

@@ -10,7 +10,8 @@ from contextlib import closing
 
 import numpy as np
 import pytest
-from fastapi.testclient import TestClient
+
+from tests.server_kit import api_client
 
 from common.face_data import FACE_DATA_DIR
 from server.app import create_app
@@ -22,7 +23,7 @@ CONSENT = "I agree that Mimic stores my face landmarks and blendshapes on this c
 
 def make_client(tmp_path, **overrides):
     settings = Settings(data_dir=tmp_path / "data", web_dist=tmp_path / "no-web", **overrides)
-    return TestClient(create_app(settings)), settings
+    return api_client(create_app(settings)), settings
 
 
 @pytest.fixture

@@ -8,12 +8,11 @@ import copy
 import json
 
 import pytest
-from fastapi.testclient import TestClient
 
 from server import takes as store
 from server.app import create_app
 from server.take_format import serialize_take, vector_take
-from tests.server_kit import make_settings
+from tests.server_kit import api_client, make_settings
 
 LABELS = ["neutral", "wink", "tongue out"]
 FRAME_MS = 33.333
@@ -119,10 +118,10 @@ def test_record_list_get_rename_edit_delete(client, settings):
 
 def test_takes_survive_a_restart(tmp_path):
     settings = make_settings(tmp_path)
-    with TestClient(create_app(settings)) as c:
+    with api_client(create_app(settings)) as c:
         take_id = record(c, 1)
         before = c.get(f"/api/takes/{take_id}").content
-    with TestClient(create_app(settings)) as c:
+    with api_client(create_app(settings)) as c:
         assert c.get(f"/api/takes/{take_id}").content == before
 
 
@@ -264,7 +263,7 @@ def test_create_refuses_bad_refs(client):
 
 def test_oversized_bodies_get_413(tmp_path):
     settings = make_settings(tmp_path, max_upload_bytes=100_000, max_import_bytes=200_000)
-    with TestClient(create_app(settings)) as c:
+    with api_client(create_app(settings)) as c:
         take = start_take(c)
         res = c.post(f"/api/takes/{take['id']}/frames", json={"frames": frames(0, 30)})
         assert res.status_code == 413 and "max_upload_bytes" in res.json()["detail"]

@@ -6,7 +6,7 @@ Add a feature by writing ``server/api/<feature>.py`` with an ``APIRouter`` and i
 
 from __future__ import annotations
 
-from fastapi import FastAPI
+from fastapi import Depends, FastAPI
 from fastapi.exceptions import RequestValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.requests import Request
@@ -19,6 +19,7 @@ from server.api import face_data
 from server.api import canonical_models
 from server.api import takes
 from server.api import characters
+from server.api.content_type import require_declared_content_type
 from server.api.errors import BodyLimitMiddleware, http_error_handler, validation_error_handler
 
 
@@ -39,6 +40,7 @@ def create_api() -> FastAPI:
         redoc_url=None,
         openapi_url="/openapi.json",
         separate_input_output_schemas=False,
+        dependencies=[Depends(require_declared_content_type)],
     )
     api.include_router(health.router)
     api.include_router(expressions.router)

@@ -41,3 +41,31 @@ describe('api client', () => {
     expect((calls[1].headers as Record<string, string>)['content-type']).toBe('application/json');
   });
 });
+
+describe('session renewal', () => {
+  it('after a server restart, loads a page once for the new session and sends the request again', async () => {
+    const urls: string[] = [];
+    let launch = 1;
+    vi.stubGlobal('fetch', async (url: string) => {
+      urls.push(url);
+      if (url === '/') {
+        launch = 2; // the page's response carries the new launch's cookie
+        return new Response('<!doctype html>', { status: 200 });
+      }
+      if (launch === 1) return new Response(JSON.stringify({ detail: 'reload Mimic' }), { status: 403, headers: { 'X-Mimic-Session': 'expired' } });
+      return new Response(JSON.stringify([]), { status: 200 });
+    });
+    await expect(api.listSets()).resolves.toEqual([]);
+    expect(urls).toEqual(['/api/sets', '/', '/api/sets']);
+  });
+
+  it('does not retry other refusals, and says what the server said', async () => {
+    const urls: string[] = [];
+    vi.stubGlobal('fetch', async (url: string) => {
+      urls.push(url);
+      return new Response(JSON.stringify({ detail: 'a request from another site is refused' }), { status: 403 });
+    });
+    await expect(api.listSets()).rejects.toThrow('Listing expression sets failed: a request from another site is refused');
+    expect(urls).toEqual(['/api/sets']);
+  });
+});

@@ -4,6 +4,7 @@
  * Every failure becomes an ApiError whose message is the server's own `detail` (it names the problem).
  */
 import type { components, paths } from './schema';
+import { apiFetch } from './session';
 
 type Schemas = components['schemas'];
 export type ExpressionSetSummary = Schemas['ExpressionSetSummary'];
@@ -63,7 +64,7 @@ export function unreachable(what: string, err: unknown): ApiError {
 export async function call<T>(method: Method, url: string, what: string, body?: unknown): Promise<T> {
   let res: Response;
   try {
-    res = await fetch(url, {
+    res = await apiFetch(url, {
       method,
       headers: body === undefined ? {} : { 'content-type': 'application/json' },
       body: body === undefined ? undefined : typeof body === 'string' ? body : JSON.stringify(body),

@@ -4,6 +4,7 @@
  * failure is an ApiError whose message is the server's own `detail` (it names the problem).
  */
 import { apiUrl, errorFrom, unreachable } from '../api/client';
+import { apiFetch } from '../api/session';
 import type { components } from '../api/schema';
 import type { ExpressionTrack, Take, TakeCharacterRef, TakeFrame, TakeRecognizerRef, TakeSource } from './format';
 import { parseTake } from './validate';
@@ -39,7 +40,7 @@ async function request(method: Method, url: string, what: string, body?: { json:
   }
   let res: Response;
   try {
-    res = await fetch(url, init);
+    res = await apiFetch(url, init);
   } catch (err) {
     throw unreachable(what, err);
   }

@@ -13,6 +13,7 @@ import { TakeEditor } from './TakeEditor';
 import { formatTime } from './timelineGeometry';
 import { isTypingTarget } from '../keyboard';
 import { errorFrom } from '../../api/client';
+import { apiFetch } from '../../api/session';
 
 interface Props {
   session: SessionPort;
@@ -108,7 +109,7 @@ export function TakesPanel({ session, cutoutId, meshId }: Props) {
   const downloadJson = async (t: TakeSummary) => {
     setMessage(null);
     try {
-      const res = await fetch(takesApi.exportUrl(t.id));
+      const res = await apiFetch(takesApi.exportUrl(t.id));
       if (!res.ok) throw await errorFrom(res, `Exporting “${t.name}”`);
       const url = URL.createObjectURL(await res.blob());
       const a = document.createElement('a');
