@@ -62,7 +62,7 @@ self.onmessage = async (ev: MessageEvent<ToCanonicalWorker>) => {
       const [next, s] = smoothCanonical(smoother, p);
       smoother = next;
       const result = { labels: CANONICAL_LABELS, probabilities: p, posterior: s.posterior, label: s.label };
-      const head = features ? await shared : null;
+      const head = features && m.expression ? await shared : null;
       const t1 = performance.now();
       const expression = head && features ? await head.fc6(features) : null;
       const expressionMs = expression ? performance.now() - t1 : undefined;

@@ -31,6 +31,8 @@ export type CropMessage =
       readonly pixels: Uint8Array | Uint8ClampedArray;
       readonly size: number;
       readonly channels: 1 | 4;
+      /** Run the shared expression network on this crop too: only a retarget pack that compares FC6 reads it. */
+      readonly expression: boolean;
     }
   /** A new source: forget the smoothing. */
   | { readonly type: 'reset' };

@@ -171,7 +171,10 @@ function offerCanonicalCrop(image: ImageBitmap | VideoFrame, tracked: TrackedRes
   const px = cropper.crop(image, tracked.landmarks, tracked.sourceWidthPx, tracked.sourceHeightPx);
   if (!px) return undefined;
   canonicalBusy = true;
-  canonicalPort.postMessage({ type: 'crop', pixels: px.data, size: px.size, channels: px.channels } satisfies CropMessage, [px.data.buffer]);
+  // The shared network's FC6 costs a run per crop; a 'decision' pack compares the decided expression instead.
+  const target = state.retargetTarget;
+  const expression = target !== null && target.mode !== 'geometric' && target.retriever?.pack.meta.expressionFeature === 'fc6';
+  canonicalPort.postMessage({ type: 'crop', pixels: px.data, size: px.size, channels: px.channels, expression } satisfies CropMessage, [px.data.buffer]);
   return performance.now() - t0;
 }
 
