@@ -54,8 +54,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 def bind_socket(host: str, port: int) -> socket.socket:
     """Bind the listening socket before starting uvicorn, so "port in use" is a clean error, not a traceback."""
-    family, _, _, _, address = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)[0]
-    sock = socket.socket(family, socket.SOCK_STREAM)
+    family, kind, proto, _, address = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)[0]
+    # The protocol from getaddrinfo (IPPROTO_TCP), not 0: asyncio sets TCP_NODELAY on accepted
+    # connections only when the listener says TCP, and without it every keep-alive request waited
+    # ~40 ms for Nagle's algorithm (found by the soak suite).
+    sock = socket.socket(family, kind, proto)
     try:
         # Lets a restart reuse the port while old connections sit in TIME_WAIT; on Linux and macOS
         # it does not allow two listeners, so a running instance is still detected.

@@ -177,6 +177,8 @@ def connect(db_path: Path) -> sqlite3.Connection:
     conn.execute("PRAGMA foreign_keys = ON")
     conn.execute("PRAGMA synchronous = FULL")
     conn.execute(f"PRAGMA busy_timeout = {BUSY_TIMEOUT_MS}")
+    # Sorts and temporary indexes stay in memory, so reads keep working on a full disk (server/disk.py).
+    conn.execute("PRAGMA temp_store = MEMORY")
     return conn
 
 

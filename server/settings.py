@@ -33,6 +33,8 @@ _FIELD_SOURCES = {
     "max_import_bytes": "MIMIC_MAX_IMPORT_BYTES",
     "training_workers": "MIMIC_TRAINING_WORKERS",
     "min_frames_per_expression": "MIMIC_MIN_FRAMES_PER_EXPRESSION",
+    "max_queued_jobs": "MIMIC_MAX_QUEUED_JOBS",
+    "min_free_disk_bytes": "MIMIC_MIN_FREE_DISK_BYTES",
 }
 
 
@@ -83,6 +85,18 @@ class Settings(BaseSettings):
         512 * 1024**2, ge=1024, description="Largest expression-set import file; bigger ones get 413."
     )
     training_workers: int = Field(2, ge=1, le=64, description="Training jobs that may run at once, one process each.")
+    max_queued_jobs: int = Field(
+        8,
+        ge=0,
+        le=1000,
+        description="Training jobs that may wait for a free worker; one more gets 429 with Retry-After.",
+    )
+    min_free_disk_bytes: int = Field(
+        16 * 1024**2,
+        ge=0,
+        description="Free space the data folder's disk keeps: a write that would leave less (its size counted "
+        "when known) gets 507, and /api/health turns 503 (degraded) below it.",
+    )
     min_frames_per_expression: int = Field(
         10, ge=1, description="Frames every expression (neutral included) needs before a set can be trained."
     )

@@ -5,6 +5,7 @@ Layout under ``data_dir``::
     recordings/<uuid>.npz         one recording's arrays (see :func:`save_recording`)
     models/<uuid>.json            a trained model, as written by recognition.classify.model
     models/<uuid>.meta.json       its metadata sidecar
+    tmp/                          files a request works on (an import being read); emptied at start
 
 Every file is written atomically (:func:`common.data_folder.atomic_write`). The database row
 that points at a file is committed only after the rename; a crash in between leaves an unreferenced
@@ -28,8 +29,16 @@ from server.queries import models, recordings
 
 RECORDINGS_DIR = "recordings"
 MODELS_DIR = "models"
+TMP_DIR = "tmp"
 LANDMARK_COUNT = 478
 CROP_SIZE = 100  # recognition.features.normalize.CROP_SIZE_PX: the 100x100 grey face crop
+
+
+def tmp_folder(data_dir: Path) -> Path:
+    """The data folder's scratch folder (same disk as the data, so a file there can be renamed into place)."""
+    folder = data_dir / TMP_DIR
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
 
 
 def remove_quietly(data_dir: Path, *relative: str | None) -> None:
@@ -135,6 +144,12 @@ def sweep_leftovers(data_dir: Path, conn: sqlite3.Connection) -> list[str]:
     """
     referenced = recordings.all_files(conn) | models.all_files(conn)
     removed = []
+    scratch = data_dir / TMP_DIR
+    if scratch.is_dir():
+        for path in scratch.iterdir():
+            if path.is_file():
+                path.unlink(missing_ok=True)
+                removed.append(f"{TMP_DIR}/{path.name}")
     for folder in (RECORDINGS_DIR, MODELS_DIR):
         base = data_dir / folder
         if not base.is_dir():

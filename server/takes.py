@@ -52,7 +52,6 @@ RECORDING_STALE_S = 15.0
 DEFAULT_FPS = 30.0
 NEUTRAL = "neutral"
 DECIMALS = 5  # web/src/takes/format.ts TAKE_DECIMALS
-IMPORT_CHUNK_FRAMES = 300
 
 
 def take_folder(data_dir: Path, take_id: int) -> Path:
@@ -93,7 +92,11 @@ def parse_frame_lines(lines: list[bytes]) -> list[dict[str, Any]]:
 
 
 def append_frame_lines(data_dir: Path, take_id: int, committed_bytes: int, lines: list[str]) -> int:
-    """Write ``lines`` after the committed end of the frames file, durably; returns the new committed length."""
+    """Write ``lines`` after the committed end of the frames file, durably; returns the new committed length.
+
+    A write that fails (a full disk, an I/O error) cuts the file back to ``committed_bytes`` before
+    the error goes on, so a refused chunk leaves nothing behind.
+    """
     folder = take_folder(data_dir, take_id)
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / FRAMES_FILE
@@ -104,16 +107,42 @@ def append_frame_lines(data_dir: Path, take_id: int, committed_bytes: int, lines
         # Cut off what an unacknowledged write may have left: the client sends that chunk again.
         os.ftruncate(fd, committed_bytes)
         os.lseek(fd, committed_bytes, os.SEEK_SET)
-        view = memoryview(data)
-        while view:
-            written = os.write(fd, view)
-            view = view[written:]
-        os.fsync(fd)
+        try:
+            view = memoryview(data)
+            while view:
+                written = os.write(fd, view)
+                view = view[written:]
+            os.fsync(fd)
+        except BaseException:
+            _cut_back(fd, committed_bytes)
+            raise
     finally:
         os.close(fd)
     if created:
         fsync_dir(folder)
     return committed_bytes + len(data)
+
+
+def _cut_back(fd: int, committed_bytes: int) -> None:
+    try:
+        os.ftruncate(fd, committed_bytes)
+        os.fsync(fd)
+    except OSError:  # the write's own error is the one to report; reads ignore the tail anyway
+        pass
+
+
+def truncate_frames(data_dir: Path, take_id: int, committed_bytes: int) -> None:
+    """Cut the frames file back to ``committed_bytes``: a chunk written but not committed (its row
+    update failed) leaves nothing behind."""
+    path = take_folder(data_dir, take_id) / FRAMES_FILE
+    try:
+        fd = os.open(path, os.O_RDWR)
+    except FileNotFoundError:
+        return
+    try:
+        _cut_back(fd, committed_bytes)
+    finally:
+        os.close(fd)
 
 
 def write_header(data_dir: Path, take_id: int, header: dict[str, Any]) -> None:
@@ -203,6 +232,14 @@ def recover_stale(conn: sqlite3.Connection, data_dir: Path) -> list[int]:
     for row in rows.recording(conn):
         if not is_stale(row):
             continue
+        if not (take_folder(data_dir, row["id"]) / HEADER_FILE).is_file():
+            # Killed between inserting the row and writing its header: create_take never answered,
+            # so no client holds this take and no frame was acknowledged. Without this, every later
+            # listing failed reading the missing header (found by the soak suite).
+            with dbm.transaction(conn):
+                rows.delete(conn, row["id"])
+            remove_take_files(data_dir, row["id"])
+            continue
         header = finalize_from_frames(data_dir, row)
         write_header(data_dir, row["id"], header)
         with dbm.transaction(conn):
@@ -231,15 +268,6 @@ def assemble_take_text(header: dict[str, Any], row: sqlite3.Row, frame_lines: li
             value = to_json(doc[key]).encode("utf-8")
         parts.append(json.dumps(key).encode() + b":" + value)
     return b"{" + b",\n".join(parts) + b"}\n"
-
-
-def store_frames(data_dir: Path, take_id: int, frames: list[dict[str, Any]]) -> int:
-    """Write validated frames as the whole frames file (an import), in chunks; returns its length."""
-    size = 0
-    for start in range(0, len(frames), IMPORT_CHUNK_FRAMES):
-        lines = [to_json(f) for f in frames[start : start + IMPORT_CHUNK_FRAMES]]
-        size = append_frame_lines(data_dir, take_id, size, lines)
-    return size
 
 
 def already_stored(frames: Any, row: sqlite3.Row, header: dict[str, Any], data_dir: Path) -> int:

@@ -21,6 +21,7 @@ import logging
 import multiprocessing
 import os
 import signal
+import sqlite3
 import threading
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -31,12 +32,15 @@ from typing import Any
 from common.data_folder import atomic_write, dumps, new_file_name
 from recognition.classify.train import train_expression_model
 from server import db
+from server.disk import is_disk_full, keep_wal_index
 from server.queries import jobs, models, sets
 from server.storage import MODELS_DIR, code_version, remove_quietly
 
 log = logging.getLogger("mimic.training")
 
 POLL_S = 0.25  # how often a supervisor checks its worker when no message arrives
+# What a 429 (queue full) suggests: a job on the default recogniser takes seconds to a minute.
+RETRY_AFTER_S = 30
 # Fractions of the progress bar for the coarse stages around the training call.
 P_STARTED, P_LOADED, P_TRAINED, P_SAVED = 0.02, 0.1, 0.9, 1.0
 
@@ -114,18 +118,40 @@ def _describe_exit(code: int | None) -> str:
 SINGLE_THREAD_ENV = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
+class QueueFull(RuntimeError):
+    """Every worker is busy and ``max_queued_jobs`` jobs already wait; the API answers 429."""
+
+    def __init__(self, workers: int, waiting: int, limit: int) -> None:
+        super().__init__(
+            f"the training queue is full: {workers} training and {waiting} waiting for a worker "
+            f"(max_queued_jobs / MIMIC_MAX_QUEUED_JOBS is {limit}); retry in {RETRY_AFTER_S} s"
+        )
+        self.retry_after_s = RETRY_AFTER_S
+
+
 class JobRunner:
-    """Runs training jobs in worker processes, at most ``max_workers`` at once."""
+    """Runs training jobs in worker processes, at most ``max_workers`` at once.
+
+    The queue is bounded: a job is taken only while fewer than ``max_workers + max_queued`` are running
+    or waiting (:meth:`reserve`, then :meth:`submit`); the API turns :class:`QueueFull` into 429.
+
+    For its lifetime (the server's) it also holds the connection that keeps SQLite's WAL index in
+    place, so that reads still work when the data folder's disk is full (server/disk.py).
+    """
 
     def __init__(self, data_dir: Path, db_path: Path, training_function: TrainingFunction, max_workers: int) -> None:
         self.data_dir = data_dir
         self.db_path = db_path
         self.training_function = training_function
+        self.max_workers = max_workers
         self._pool = ThreadPoolExecutor(max_workers=max_workers, thread_name_prefix="mimic-train")
         self._lock = threading.Lock()
         self._futures: dict[int, Future] = {}
         self._processes: dict[int, multiprocessing.process.BaseProcess] = {}
+        self._reserved = 0  # places claimed by requests whose job is not submitted yet
+        self._pending: set[int] = set()  # their job ids, once the row is written (see track)
         self._closing = False
+        self._wal_keeper = keep_wal_index(db_path)
         self._context = multiprocessing.get_context("spawn")  # fork would copy the server's threads and sockets
         # Workers inherit this: one BLAS thread each. Training's many small matrix products are up to
         # 40x slower when two BLAS threads fight other work (another job, the browser) for 2 cores.
@@ -140,9 +166,43 @@ class JobRunner:
         with db.transaction(conn):
             return jobs.fail_interrupted(conn)
 
-    def submit(self, job_id: int) -> None:
-        """Queue a job already recorded as 'queued'."""
+    def reserve(self, max_queued: int) -> None:
+        """Claim a place for one more job, or raise QueueFull (RuntimeError while shutting down).
+
+        Called before the job's row is written; :meth:`submit` (``reserved=True``) or :meth:`release`
+        gives the place back, so two requests at once cannot both take the last one.
+        """
         with self._lock:
+            if self._closing:
+                raise RuntimeError("the server is shutting down")
+            active = len(self._futures) + self._reserved
+            if active >= self.max_workers + max_queued:
+                raise QueueFull(self.max_workers, waiting=max(active - self.max_workers, 0), limit=max_queued)
+            self._reserved += 1
+
+    def track(self, job_id: int) -> None:
+        """Note the job written in a reserved place (before its transaction commits), so that
+        :meth:`is_tracked` counts it from then on."""
+        with self._lock:
+            self._pending.add(job_id)
+
+    def release(self, job_id: int | None = None) -> None:
+        """Give back a place :meth:`reserve` claimed for a job that was not created after all."""
+        with self._lock:
+            self._reserved = max(self._reserved - 1, 0)
+            self._pending.discard(job_id)
+
+    def is_tracked(self, job_id: int) -> bool:
+        """Whether this runner is about to run, or runs, the job (a row left 'running' by a crash is not)."""
+        with self._lock:
+            return job_id in self._futures or job_id in self._pending
+
+    def submit(self, job_id: int, *, reserved: bool = False) -> None:
+        """Queue a job already recorded as 'queued' (in the place :meth:`reserve` claimed, when ``reserved``)."""
+        with self._lock:
+            if reserved:
+                self._reserved = max(self._reserved - 1, 0)
+                self._pending.discard(job_id)
             if self._closing:
                 raise RuntimeError("the server is shutting down")
             self._futures[job_id] = self._pool.submit(self._run, job_id)
@@ -169,6 +229,8 @@ class JobRunner:
         for job_id in cancelled:
             self._finish_failed(job_id, "the server stopped before this job started; start training again")
         self._pool.shutdown(wait=True)
+        if self._wal_keeper is not None:
+            self._wal_keeper.close()
 
     # --- one job --------------------------------------------------------------------------------
 
@@ -185,8 +247,15 @@ class JobRunner:
         try:
             self._supervise(job_id)
         except Exception as exc:  # the job must end in a final state whatever went wrong here
-            log.exception("training supervisor crashed")
-            self._finish_failed(job_id, f"internal error while supervising the worker: {type(exc).__name__}: {exc}")
+            if is_disk_full(exc):
+                message = "the data folder's disk is full, so the model could not be saved; free space and train again"
+            else:
+                log.exception("training supervisor crashed")
+                message = f"internal error while supervising the worker: {type(exc).__name__}: {exc}"
+            try:
+                self._finish_failed(job_id, message)
+            except Exception:  # e.g. the disk is still full: the next start marks the job failed
+                log.exception("could not record the training job's failure")
         finally:
             with self._lock:
                 self._futures.pop(job_id, None)
@@ -267,6 +336,14 @@ class JobRunner:
         if stored is None:
             return  # the set (and with it this job) was deleted during training
         log.info("training job succeeded", extra={"fields": {"job_id": job_id, "model_id": stored}})
+
+
+def active_jobs_of_set(conn: sqlite3.Connection, set_id: int) -> list[sqlite3.Row]:
+    """The set's jobs the database has as queued or running, oldest first."""
+    return conn.execute(
+        "SELECT id, status FROM training_jobs WHERE set_id = ? AND status IN ('queued', 'running') ORDER BY id",
+        (set_id,),
+    ).fetchall()
 
 
 def write_model_files(data_dir: Path, data: bytes, metadata: dict[str, Any]) -> tuple[str, str]:

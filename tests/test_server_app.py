@@ -52,7 +52,10 @@ def client(settings):
 def test_health_reports_ok_version_and_schema(client):
     response = client.get("/api/health")
     assert response.status_code == 200
-    assert response.json() == {
+    body = response.json()
+    free = body.pop("dataDirFreeBytes")
+    assert isinstance(free, int) and free > 0
+    assert body == {
         "status": "ok",
         "version": __version__,
         "schemaVersion": db.SCHEMA_VERSION,

@@ -333,3 +333,16 @@ def test_an_interrupted_recording_without_frames_is_recovered_but_not_exportable
     assert client.get("/api/takes").json()[0]["status"] == "recovered"
     res = client.get(f"/api/takes/{take['id']}/export.json")
     assert res.status_code == 409 and "has no frames" in res.json()["detail"]
+
+
+def test_a_take_killed_before_its_header_was_written_is_dropped_and_the_list_still_works(client, settings, monkeypatch):
+    kept = record(client, 1)
+    lost = start_take(client)
+    # The kill: the row was committed, take.json never written, create_take never answered.
+    (settings.data_dir / "takes" / str(lost["id"]) / store.HEADER_FILE).unlink()
+    monkeypatch.setattr(store, "RECORDING_STALE_S", 0.0)
+    listed = client.get("/api/takes")
+    assert listed.status_code == 200
+    assert [t["id"] for t in listed.json()] == [kept]
+    assert client.get(f"/api/takes/{lost['id']}").status_code == 404
+    assert client.get(f"/api/takes/{kept}").json()["frames"]

@@ -20,6 +20,7 @@ from server.api import canonical_models
 from server.api import takes
 from server.api import characters
 from server.api.content_type import require_declared_content_type
+from server.disk import DiskSpaceMiddleware
 from server.api.errors import BodyLimitMiddleware, http_error_handler, validation_error_handler
 
 
@@ -51,6 +52,8 @@ def create_api() -> FastAPI:
     api.include_router(characters.router)
     api.add_exception_handler(RequestValidationError, validation_error_handler)
     api.add_exception_handler(StarletteHTTPException, http_error_handler)
+    # Outermost last: the body limit (413) runs before the free-space check (507).
+    api.add_middleware(DiskSpaceMiddleware)
     api.add_middleware(BodyLimitMiddleware)
     api.router.default = _no_such_endpoint
     return api

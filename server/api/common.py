@@ -1,5 +1,6 @@
 """What every router shares: the wire base classes, the error body, operation ids, path parameters
-used by more than one router, and the 404 every lookup by id raises.
+used by more than one router, the 404 every lookup by id raises, and the types that bound numbers
+and names (the limits themselves are in server/take_format/limits.py).
 
 Routers import from here (and from ``server.queries`` for rows), never from one another.
 """
@@ -11,16 +12,30 @@ import sqlite3
 from typing import Annotated, Any, TypeVar
 
 from fastapi import HTTPException, Path
-from pydantic import BaseModel, ConfigDict, StringConstraints
+from pydantic import AfterValidator, BaseModel, ConfigDict, StringConstraints
 from pydantic.alias_generators import to_camel
+from pydantic_core import PydanticCustomError
 
 from server.queries import recordings, sets
 from server.storage import training_data_hash
+from server.take_format.limits import MAX_DB_ID, name_character_problem
 
 T = TypeVar("T")
 
-Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=64)]
-SetId = Annotated[int, Path(alias="setId", description="Expression set id.")]
+
+def _plain_name(name: str) -> str:
+    problem = name_character_problem(name)
+    if problem is not None:
+        raise PydanticCustomError("name_character", "{problem}", {"problem": problem})
+    return name
+
+
+# A name a user gives (a set, an expression, a performer): 1-64 characters after trimming, none of
+# them a control or bidirectional control character (limits.name_character_problem says which).
+Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=64), AfterValidator(_plain_name)]
+# Ids in paths and queries: SQLite's INTEGER range (limits.MAX_DB_ID), so a huge one is a 422, not a 500.
+ID_RANGE = {"ge": 1, "le": MAX_DB_ID}
+SetId = Annotated[int, Path(alias="setId", description="Expression set id.", **ID_RANGE)]
 
 
 class Wire(BaseModel):

@@ -13,6 +13,11 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from server.api.common import ErrorResponse
+
+# For an endpoint's ``responses``: every write can get this (server/disk.py), the imports name it.
+DISK_FULL = {507: {"model": ErrorResponse, "description": "The data folder's disk is full; detail says how much is free."}}
+
 MAX_LISTED_ERRORS = 5
 IMPORT_PATH_SUFFIX = "/sets/import"
 # Whole-file imports get the larger import limit (a long take is hundreds of megabytes).
@@ -72,7 +77,7 @@ class BodyTooLarge(HTTPException):
     """Raised from ``receive`` once a body passes its limit; FastAPI renders HTTPExceptions as is."""
 
     def __init__(self, limit: int, setting: str, seen: int | None = None) -> None:
-        size = f"is {seen} bytes" if seen is not None else "is larger"
+        size = f"is {seen} bytes, more" if seen is not None else "is larger"
         super().__init__(
             status_code=413,
             detail=f"request body {size} than the limit of {limit} bytes ({setting}); send less data at once",
@@ -84,6 +89,10 @@ class BodyLimitMiddleware:
 
     A declared Content-Length over the limit is refused without reading a byte; a chunked body is
     counted as it arrives and cut off at the limit, so an oversized upload never sits in memory.
+
+    Inside it (create_api adds it second, so a body too large is 413 before anything else) runs
+    server.disk's DiskSpaceMiddleware: a write that would fill the data folder's disk, or that runs
+    out of space, is 507.
     """
 
     def __init__(self, app: ASGIApp) -> None:

@@ -11,22 +11,23 @@ which the next start sweeps away.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import sqlite3
 from pathlib import Path as FsPath
 from typing import Annotated, Any
 
-from fastapi import APIRouter, HTTPException, Path, Query, Response
+from fastapi import APIRouter, HTTPException, Path, Query, Request, Response
+from fastapi.concurrency import run_in_threadpool
 
 from common.data_folder import atomic_write, dumps, new_file_name
-from recognition.classify.model import ModelFormatError, model_from_json
 from recognition.features.schema import BLOCK_NAMES, FEATURE_SCHEMA_VERSION, HANDCRAFTED_BLOCK_NAMES, block_size
 from server import db as dbm
 from server.api.common import (
     ERRORS,
+    ID_RANGE,
     TOO_LARGE,
     ErrorResponse,
+    Name,
     SetId,
     download_name,
     found,
@@ -56,13 +57,16 @@ from server.db import now_iso
 from server.recordings import UploadError, parse_recording, recording_to_wire
 from server.storage import RECORDINGS_DIR, RecordingArrays, code_version, encode_recording, load_recording, remove_quietly
 from server.training import write_model_files
+from server.api.errors import DISK_FULL
+from server.set_import import MAX_PART_BYTES, read_set_export
+from server.uploads import spool_body
 
 _CONFLICT = {409: {"model": ErrorResponse, "description": "Conflicts with what is stored (e.g. a duplicate name)."}}
 
 router = APIRouter(tags=["expressions"], responses=ERRORS, generate_unique_id_function=operation_id)
 
-ExpressionId = Annotated[int, Path(alias="expressionId", description="Expression id.")]
-RecordingId = Annotated[int, Path(alias="recordingId", description="Recording id.")]
+ExpressionId = Annotated[int, Path(alias="expressionId", description="Expression id.", **ID_RANGE)]
+RecordingId = Annotated[int, Path(alias="recordingId", description="Recording id.", **ID_RANGE)]
 
 
 # --- lookups --------------------------------------------------------------------------------------
@@ -388,78 +392,65 @@ def _corrupt(message: str) -> HTTPException:
     return HTTPException(422, f"import file is not a valid Mimic expression-set export: {message}")
 
 
-@router.post("/sets/import", response_model=ExpressionSetPublic, status_code=201, responses=TOO_LARGE)
-def import_expression_set(
-    body: ExpressionSetExport,
+_SET_FILE_BODY = {
+    "requestBody": {
+        "required": True,
+        "description": "An expression-set export file, as GET /sets/{setId}/export writes it.",
+        "content": {"application/json": {"schema": {"$ref": "#/components/schemas/ExpressionSetExport"}}},
+    }
+}
+
+
+@router.post(
+    "/sets/import",
+    response_model=ExpressionSetPublic,
+    status_code=201,
+    responses={**TOO_LARGE, **DISK_FULL},
+    openapi_extra=_SET_FILE_BODY,
+)
+async def import_expression_set(
+    request: Request,
     db: Db,
     settings: AppSettings,
-    name: Annotated[str | None, Query(min_length=1, max_length=64, description="Name for the new set.")] = None,
+    name: Annotated[Name | None, Query(description="Name for the new set (the same rules as any set name).")] = None,
 ) -> ExpressionSetPublic:
-    """Create a new set (new ids) from an export file; all of it is stored, or nothing is."""
-    if body.set.feature_schema_version != FEATURE_SCHEMA_VERSION:
-        raise _corrupt(
-            f"its features follow feature schema {body.set.feature_schema_version}, this server uses "
-            f"{FEATURE_SCHEMA_VERSION}; it cannot be trained here"
+    """Create a new set (new ids) from an export file; all of it is stored, or nothing is.
+
+    The file is spooled to the data folder's disk and read one recording at a time in a worker
+    thread (server/set_import.py), so memory stays a few recordings' worth and the server answers meanwhile.
+    """
+    spool, size = await spool_body(request, settings)
+
+    def store() -> ExpressionSetPublic:
+        imported = read_set_export(
+            spool,
+            size,
+            write_recording=lambda rec: _write_recording(settings.data_dir, rec),
+            remove=lambda files: remove_quietly(settings.data_dir, *files),
+            max_recording_bytes=max(settings.max_upload_bytes, MAX_PART_BYTES),
         )
-    chosen = set(body.set.feature_blocks)
-    blocks = [b for b in BLOCK_NAMES if b in chosen]
-    if not blocks:
-        raise _corrupt("set.featureBlocks is empty")
-    names = [e.name.casefold() for e in body.expressions]
-    if len(set(names)) != len(names):
-        raise _corrupt("two expressions have the same name")
-    neutrals = [e for e in body.expressions if e.is_neutral]
-    if len(neutrals) != 1 or neutrals[0].name != NEUTRAL or NEUTRAL not in names:
-        raise _corrupt(f"it must hold exactly one neutral expression, named {NEUTRAL!r}")
-
-    parsed = []
-    try:
-        for i, e in enumerate(body.expressions):
-            recs = [parse_recording(r, blocks, f"expressions[{i}] ({e.name!r}) recordings[{j}]") for j, r in enumerate(e.recordings)]
-            parsed.append((e, recs))
-    except UploadError as exc:
-        raise _corrupt(str(exc)) from None
-
-    model_bytes = metadata = None
-    if body.model is not None:
-        document = body.model.document.model_dump(mode="json")
+        written = list(imported.files)
         try:
-            model = model_from_json(document)
-        except ModelFormatError as exc:
-            raise _corrupt(f"model: {exc}") from None
-        if set(model.labels) - {e.name for e in body.expressions} or model.labels[0] != NEUTRAL:
-            raise _corrupt(f"model labels {list(model.labels)} do not match the file's expressions")
-        if model.n_features != sum(block_size(b) for b in blocks):
-            raise _corrupt(f"model expects {model.n_features} features, the set's blocks give {sum(block_size(b) for b in blocks)}")
-        model_bytes = dumps(document)
-        metadata = {**body.model.metadata.model_dump(mode="json", by_alias=True), "modelSha256": hashlib.sha256(model_bytes).hexdigest()}
+            model_files = None
+            if imported.model_bytes is not None:
+                model_files = write_model_files(settings.data_dir, imported.model_bytes, imported.model_metadata)
+                written += list(model_files)
+            now = now_iso()
+            with dbm.transaction(db):
+                set_id = sets.insert(db, name or imported.name, imported.blocks, FEATURE_SCHEMA_VERSION, now)
+                for e in imported.expressions:
+                    expression_id = expressions.insert(db, set_id, e.name, now, is_neutral=e.is_neutral)
+                    for item in e.files:
+                        recordings.insert(db, expression_id, item, now)
+                if model_files is not None:
+                    models.insert(db, set_id, model_files, len(imported.model_bytes), imported.model_metadata, None)
+        except BaseException:
+            remove_quietly(settings.data_dir, *written)
+            raise
+        return _set_public(db, set_id)
 
-    written: list[str] = []
-    try:
-        stored = []
-        for e, recs in parsed:
-            items = []
-            for r in recs:
-                items.append(_write_recording(settings.data_dir, r))
-                written.append(items[-1].file)
-            stored.append((e, items))
-        model_files = None
-        if model_bytes is not None:
-            model_files = write_model_files(settings.data_dir, model_bytes, metadata)
-            written += list(model_files)
-        now = now_iso()
-        with dbm.transaction(db):
-            set_id = sets.insert(db, name or body.set.name, blocks, FEATURE_SCHEMA_VERSION, now)
-            for e, items in stored:
-                expression_id = expressions.insert(db, set_id, e.name, now, is_neutral=e.is_neutral)
-                for item in items:
-                    recordings.insert(db, expression_id, item, now)
-            if model_files is not None:
-                models.insert(db, set_id, model_files, len(model_bytes), metadata, None)
-    except BaseException:
-        remove_quietly(settings.data_dir, *written)
-        raise
-    return _set_public(db, set_id)
+    with spool:
+        return await run_in_threadpool(store)
 
 
 __all__ = ["router"]

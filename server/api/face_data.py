@@ -21,7 +21,7 @@ from pydantic import Field, StrictBool, StringConstraints
 
 from common.face_data import NEUTRAL, VERTEX_VALUES, FaceDataError, normalise_expression, parse_frames, session_frames
 from server import db as dbm
-from server.api.common import ERRORS, ErrorResponse, Input, Name, Wire, found, operation_id
+from server.api.common import ERRORS, ID_RANGE, ErrorResponse, Input, Name, Wire, found, operation_id
 from server.api.deps import AppSettings, Db
 from server.queries import face_data as rows
 from server.face_data import MAX_FRAMES_PER_UPLOAD, remove_sessions, write_chunk
@@ -32,8 +32,8 @@ _TOO_LARGE = {413: {"model": ErrorResponse, "description": "Too many frames, or 
 
 router = APIRouter(prefix="/face-data", tags=["face data"], responses=ERRORS, generate_unique_id_function=operation_id)
 
-PerformerId = Annotated[int, Path(alias="performerId", description="Performer id.")]
-SessionId = Annotated[int, Path(alias="sessionId", description="Capture session id.")]
+PerformerId = Annotated[int, Path(alias="performerId", description="Performer id.", **ID_RANGE)]
+SessionId = Annotated[int, Path(alias="sessionId", description="Capture session id.", **ID_RANGE)]
 
 class FacePerformerCreate(Input):
     """A performer who agrees to have their face data stored."""

@@ -7,13 +7,16 @@ the TypeScript client types are generated from (``/api/openapi.json``), so every
 
 from __future__ import annotations
 
-from typing import Any, Literal
+import math
+from typing import Annotated, Any, Literal
 
-from pydantic import ConfigDict, Field
+from pydantic import AfterValidator, ConfigDict, Field, model_validator
+from pydantic_core import PydanticCustomError
 
 from recognition.classify.model_document import ExpressionModelDocument
 from recognition.features.schema import BLOCK_NAMES
 from server.api.common import Input, Name, Wire
+from server.take_format.limits import MAX_CLOCK_MS
 
 EXPORT_FORMAT = "mimic.expression-set"
 EXPORT_VERSION = 1
@@ -93,10 +96,23 @@ class ExpressionSetPublic(ExpressionSetSummary):
 # --- recordings -----------------------------------------------------------------------------------
 
 
+def _capture_time(t: float) -> float:
+    # NaN and infinities pass on to server.recordings, which names the frame; only a finite time
+    # too far from any clock is refused here.
+    if math.isfinite(t) and abs(t) > MAX_CLOCK_MS:
+        raise PydanticCustomError(
+            "capture_time", "is {t} ms; capture times are within ±{limit} ms (a year) of their clock: record it again", {"t": t, "limit": MAX_CLOCK_MS}
+        )
+    return t
+
+
+CaptureTime = Annotated[float, AfterValidator(_capture_time), Field(json_schema_extra={"minimum": -MAX_CLOCK_MS, "maximum": MAX_CLOCK_MS})]
+
+
 class Frame(Wire):
     """One captured frame."""
 
-    timestamp_ms: float = Field(description="Capture time in milliseconds; non-decreasing within a recording.")
+    timestamp_ms: CaptureTime = Field(description="Capture time in milliseconds; non-decreasing within a recording.")
     features: dict[str, list[float]] = Field(
         description="Feature blocks by name (recognition.features.schema), exactly the set's blocks, each of its schema size."
     )
@@ -214,6 +230,21 @@ class ExportedExpression(Wire):
     recordings: list[RecordingData] = Field(default_factory=list)
 
 
+def _first_non_finite(value: Any) -> tuple[str, float] | None:
+    """Where the first NaN / Infinity in a parsed JSON value is (``document.trainedWith.c``), in document order."""
+    stack: list[tuple[str, Any]] = [("", value)]
+    while stack:
+        where, v = stack.pop()
+        if type(v) is float:
+            if not math.isfinite(v):
+                return where, v
+        elif isinstance(v, dict):
+            stack.extend((f"{where}.{k}" if where else str(k), x) for k, x in reversed(v.items()))
+        elif isinstance(v, list):
+            stack.extend((f"{where}[{i}]", x) for i, x in reversed(list(enumerate(v))))
+    return None
+
+
 class ExportedModel(Wire):
     """The set's current model in an export file."""
 
@@ -221,6 +252,20 @@ class ExportedModel(Wire):
 
     document: ExpressionModelDocument
     metadata: ModelMetadata
+
+    @model_validator(mode="before")
+    @classmethod
+    def _finite(cls, data: Any) -> Any:
+        # JSON has no NaN or Infinity, but Python's parser reads them; free-form parts (trainedWith,
+        # featureSchema, later additions) would store one as null. Refused, wherever it is.
+        bad = _first_non_finite(data)
+        if bad is not None:
+            where, v = bad
+            what = "NaN" if v != v else ("-" if v < 0 else "") + "Infinity"
+            raise PydanticCustomError(
+                "finite_number", "{where} is {what}, which is not a JSON number; export the set again", {"where": where, "what": what}
+            )
+        return data
 
 
 class ExpressionSetExport(Wire):

@@ -11,7 +11,8 @@ from __future__ import annotations
 import os
 import sqlite3
 import tempfile
-from typing import Annotated, Any, Literal
+from pathlib import Path as FsPath
+from typing import IO, Annotated, Any, Literal
 
 from fastapi import APIRouter, HTTPException, Path, Request, Response
 from fastapi.concurrency import run_in_threadpool
@@ -21,13 +22,17 @@ from pydantic import Field
 from common.data_folder import TMP_PREFIX, fsync_dir
 from server import db as dbm
 from server import takes as store
-from server.api.common import ERRORS, TOO_LARGE, ErrorResponse, Input, Wire, download_name, found, operation_id
+from server.api.common import ERRORS, ID_RANGE, TOO_LARGE, ErrorResponse, Input, Wire, download_name, found, operation_id
 from server.api.deps import AppSettings, Db
 from server.queries import takes as rows
 from server.db import now_iso
+from server.api.errors import DISK_FULL
+from server.disk import check_space
+from server.storage import tmp_folder
+from server.take_format.stream import NotUtf8, parse_take_file
+from server.uploads import CHECK_EVERY_BYTES, spool_body
 from server.take_format import (
     TakeFormatError,
-    parse_take,
     to_json,
     validate_character,
     validate_duration,
@@ -40,7 +45,7 @@ from server.take_format import (
 
 router = APIRouter(tags=["takes"], responses=ERRORS, generate_unique_id_function=operation_id)
 
-TakeId = Annotated[int, Path(alias="takeId", description="Take id.")]
+TakeId = Annotated[int, Path(alias="takeId", description="Take id.", **ID_RANGE)]
 _CONFLICT = {409: {"model": ErrorResponse, "description": "The take's state does not allow this (e.g. it is finished)."}}
 _TAKE_JSON = {
     200: {
@@ -229,7 +234,12 @@ def append_take_frames(take_id: TakeId, body: TakeFramesAppend, db: Db, settings
         if after is not None and not frames[0]["tMs"] > after:
             raise HTTPException(409, f"frames not added: they start at {frames[0]['tMs']} ms, not after the stored frames (up to {after} ms); was this chunk sent twice?")
         size = store.append_frame_lines(settings.data_dir, take_id, row["frames_bytes"], lines)
-        rows.appended(db, take_id, row["frame_count"] + len(frames), frames[-1]["tMs"], size)
+        try:
+            rows.appended(db, take_id, row["frame_count"] + len(frames), frames[-1]["tMs"], size)
+        except BaseException:
+            # Not committed: the file goes back to its committed length (still under the write lock).
+            store.truncate_frames(settings.data_dir, take_id, row["frames_bytes"])
+            raise
     return TakeFramesAppended(frame_count=row["frame_count"] + len(frames))
 
 
@@ -311,38 +321,52 @@ def delete_take(take_id: TakeId, db: Db, settings: AppSettings) -> Response:
     return Response(status_code=204)
 
 
-def _import(db: sqlite3.Connection, settings, raw: bytes) -> TakeSummary:
+def _import(db: sqlite3.Connection, settings, spool: IO[bytes], size: int) -> TakeSummary:
+    # Read in pieces (server/take_format/stream.py): the frames go to a file in tmp/ as they are
+    # checked; only a take that passed everything gets a row, its header and that file renamed in.
+    fd, staged = tempfile.mkstemp(dir=tmp_folder(settings.data_dir), prefix=TMP_PREFIX, suffix=".ndjson")
     try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise HTTPException(422, f"take not imported: the file is not UTF-8 text (byte {exc.start}); is it a take file?") from None
-    try:
-        take = parse_take(text)
-    except TakeFormatError as exc:
-        raise _unprocessable(exc, "take not imported: ") from None
-    frames = take["frames"]
-    take_id = _insert(
-        db, take["name"], "ready", take["source"], take["character"], take["createdAt"],
-        frame_count=len(frames), last_t_ms=frames[-1]["tMs"], duration_ms=take["durationMs"], fps=take["fps"],
-        track_origin=take["track"]["origin"],
-    )  # fmt: skip
-    try:
-        header = {k: take[k] for k in ("createdAt", "source", "fps", "durationMs", "character", "recognizer", "track")}
-        store.write_header(settings.data_dir, take_id, header)
-        size = store.store_frames(settings.data_dir, take_id, frames)
-        with dbm.transaction(db):
-            rows.set_frames_bytes(db, take_id, size)
-    except BaseException:
-        _drop(db, settings.data_dir, take_id)
-        raise
+        with os.fdopen(fd, "w+b") as out:
+            try:
+                parsed = parse_take_file(spool, size, out)
+            except NotUtf8 as exc:
+                raise HTTPException(422, f"take not imported: the file is not UTF-8 text (byte {exc.byte}); is it a take file?") from None
+            except TakeFormatError as exc:
+                raise _unprocessable(exc, "take not imported: ") from None
+            out.flush()
+            os.fsync(out.fileno())
+        take = parsed.take
+        take_id = _insert(
+            db, take["name"], "ready", take["source"], take["character"], take["createdAt"],
+            frame_count=parsed.frame_count, last_t_ms=parsed.last_t_ms, duration_ms=take["durationMs"], fps=take["fps"],
+            track_origin=take["track"]["origin"],
+        )  # fmt: skip
+        try:
+            header = {k: take[k] for k in ("createdAt", "source", "fps", "durationMs", "character", "recognizer", "track")}
+            store.write_header(settings.data_dir, take_id, header)
+            folder = store.take_folder(settings.data_dir, take_id)
+            os.replace(staged, folder / store.FRAMES_FILE)
+            fsync_dir(folder)
+            with dbm.transaction(db):
+                rows.set_frames_bytes(db, take_id, parsed.frames_bytes)
+        except BaseException:
+            _drop(db, settings.data_dir, take_id)
+            raise
+    finally:
+        FsPath(staged).unlink(missing_ok=True)
     return _summary(_take_row(db, take_id))
 
 
-@router.post("/takes/import", response_model=TakeSummary, status_code=201, responses=TOO_LARGE, openapi_extra=_TAKE_BODY)
+@router.post("/takes/import", response_model=TakeSummary, status_code=201, responses={**TOO_LARGE, **DISK_FULL}, openapi_extra=_TAKE_BODY)
 async def import_take(request: Request, db: Db, settings: AppSettings) -> TakeSummary:
-    """Store a take file as a new take (new id); checked first, so a bad file stores nothing. Its video is not in the file."""
-    raw = await request.body()
-    return await run_in_threadpool(_import, db, settings, raw)
+    """Store a take file as a new take (new id); checked first, so a bad file stores nothing. Its video is not in the file.
+
+    The file is spooled to the data folder's disk and read in pieces in a worker thread, so memory
+    stays a few frames' worth however long the take, and the server answers meanwhile.
+    """
+    spool, size = await spool_body(request, settings)
+    with spool:
+        return await run_in_threadpool(_import, db, settings, spool, size)
 
 
 def _store_video(db: sqlite3.Connection, settings, take_id: int, path: str, size: int, mime: str) -> TakeSummary:
@@ -354,9 +378,9 @@ def _store_video(db: sqlite3.Connection, settings, take_id: int, path: str, size
     return _summary(_take_row(db, take_id))
 
 
-@router.put("/takes/{takeId}/video", response_model=TakeSummary, responses={**TOO_LARGE, 415: {"model": ErrorResponse, "description": "Not a video."}}, openapi_extra=_VIDEO_BODY)
+@router.put("/takes/{takeId}/video", response_model=TakeSummary, responses={**TOO_LARGE, **DISK_FULL, 415: {"model": ErrorResponse, "description": "Not a video."}}, openapi_extra=_VIDEO_BODY)
 async def put_take_video(take_id: TakeId, request: Request, db: Db, settings: AppSettings) -> TakeSummary:
-    """Keep the take's source video alongside it (replaces an earlier one)."""
+    """Keep the take's source video alongside it (replaces an earlier one); the old one stays until the new one is whole."""
     await run_in_threadpool(_take_row, db, take_id)
     mime = request.headers.get("content-type", "").split(";")[0].strip().lower()
     if not mime.startswith("video/"):
@@ -364,12 +388,15 @@ async def put_take_video(take_id: TakeId, request: Request, db: Db, settings: Ap
     folder = store.take_folder(settings.data_dir, take_id)
     folder.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=TMP_PREFIX)
-    size = 0
+    size = checked = 0
     try:
         with os.fdopen(fd, "wb") as f:
             async for chunk in request.stream():
                 f.write(chunk)
                 size += len(chunk)
+                if size - checked >= CHECK_EVERY_BYTES:  # a video without Content-Length is checked as it comes
+                    check_space(settings.data_dir, settings.min_free_disk_bytes)
+                    checked = size
             f.flush()
             os.fsync(f.fileno())
         if size == 0:

@@ -19,7 +19,7 @@ from fastapi import APIRouter, Depends, HTTPException, Path, Query, Response
 from fastapi.sse import EventSourceResponse
 
 from server import db as dbm
-from server.api.common import ERRORS, ErrorResponse, SetId, found, operation_id, set_or_404, set_training_hash
+from server.api.common import ERRORS, ID_RANGE, ErrorResponse, SetId, found, operation_id, set_or_404, set_training_hash
 from server.api.deps import AppSettings, Db, Jobs
 from server.api.schemas import (
     NEUTRAL,
@@ -30,11 +30,12 @@ from server.api.schemas import (
     TrainingJobPublic,
 )
 from server.queries import expressions, jobs as job_rows, models, recordings, sets
+from server.training import QueueFull, active_jobs_of_set
 
 router = APIRouter(responses=ERRORS, generate_unique_id_function=operation_id)
 
-ModelId = Annotated[int, Path(alias="modelId", description="Trained model id.")]
-JobId = Annotated[int, Path(alias="jobId", description="Training job id.")]
+ModelId = Annotated[int, Path(alias="modelId", description="Trained model id.", **ID_RANGE)]
+JobId = Annotated[int, Path(alias="jobId", description="Training job id.", **ID_RANGE)]
 EVENT_POLL_S = 0.2  # how often the event stream looks for a change; the bar needs no finer steps
 FINAL = ("succeeded", "failed")
 
@@ -132,34 +133,68 @@ def _trainable(db: sqlite3.Connection, set_id: int, min_frames: int) -> None:
     response_model=TrainingJobPublic,
     status_code=202,
     tags=["training"],
-    responses={503: {"model": ErrorResponse, "description": "The server is shutting down."}},
+    responses={
+        409: {"model": ErrorResponse, "description": "The set already has a job queued or running."},
+        429: {
+            "model": ErrorResponse,
+            "description": "The training queue is full (max_queued_jobs); retry after the Retry-After seconds.",
+            "headers": {"Retry-After": {"description": "Seconds to wait before retrying.", "schema": {"type": "integer"}}},
+        },
+        503: {"model": ErrorResponse, "description": "The server is shutting down."},
+    },
 )
 def create_training_job(
     set_id: SetId, db: Db, settings: AppSettings, jobs: Jobs, body: TrainingJobCreate | None = None
 ) -> TrainingJobPublic:
-    """Start training the set's recordings in a worker process; follow it at /jobs/{jobId}(/events)."""
+    """Start training the set's recordings in a worker process; follow it at /jobs/{jobId}(/events).
+
+    One job per set at a time (409 while one is queued or running), and at most max_queued_jobs
+    waiting for a free worker (429 with Retry-After beyond that).
+    """
     options = body or TrainingJobCreate()
-    with dbm.transaction(db):
-        row = set_or_404(db, set_id)
-        _trainable(db, set_id, settings.min_frames_per_expression)
-        blocks = sets.blocks(row)
-        # What the worker trains on is fixed here, in the same transaction as the checks.
-        config = {
-            "setId": set_id,
-            "seed": options.seed,
-            "blocks": blocks,
-            "featureSchemaVersion": row["feature_schema_version"],
-            "featureSchema": f"v{row['feature_schema_version']}:{'+'.join(blocks)}",
-            "neutralLabel": NEUTRAL,
-            "trainingDataHash": set_training_hash(db, row),
-            "recordings": [
-                {"id": r["id"], "label": r["label"], "file": r["file"], "sha256": r["sha256"]}
-                for r in recordings.training_inputs(db, set_id)
-            ],
-        }
-        job_id = job_rows.insert_queued(db, set_id, config["trainingDataHash"], config)
+    job_id, reserved = None, False
     try:
-        jobs.submit(job_id)
+        with dbm.transaction(db):
+            row = set_or_404(db, set_id)
+            busy = [r for r in active_jobs_of_set(db, set_id) if jobs.is_tracked(r["id"])]
+            if busy:
+                raise HTTPException(
+                    409,
+                    f"expression set {set_id} is already training (job {busy[0]['id']} is {busy[0]['status']}); "
+                    f"wait for it to finish (GET /api/jobs/{busy[0]['id']}) before starting another",
+                )
+            _trainable(db, set_id, settings.min_frames_per_expression)
+            blocks = sets.blocks(row)
+            # What the worker trains on is fixed here, in the same transaction as the checks.
+            config = {
+                "setId": set_id,
+                "seed": options.seed,
+                "blocks": blocks,
+                "featureSchemaVersion": row["feature_schema_version"],
+                "featureSchema": f"v{row['feature_schema_version']}:{'+'.join(blocks)}",
+                "neutralLabel": NEUTRAL,
+                "trainingDataHash": set_training_hash(db, row),
+                "recordings": [
+                    {"id": r["id"], "label": r["label"], "file": r["file"], "sha256": r["sha256"]}
+                    for r in recordings.training_inputs(db, set_id)
+                ],
+            }
+            # Under the write lock: requests at once take places one after the other.
+            try:
+                jobs.reserve(settings.max_queued_jobs)
+            except QueueFull as exc:
+                raise HTTPException(429, str(exc), headers={"Retry-After": str(exc.retry_after_s)}) from None
+            except RuntimeError as exc:
+                raise HTTPException(503, f"training could not start: {exc}") from None
+            reserved = True
+            job_id = job_rows.insert_queued(db, set_id, config["trainingDataHash"], config)
+            jobs.track(job_id)
+    except BaseException:
+        if reserved:  # the job was not created after all (or its commit failed): give its place back
+            jobs.release(job_id)
+        raise
+    try:
+        jobs.submit(job_id, reserved=True)
     except RuntimeError as exc:
         with dbm.transaction(db):
             job_rows.mark_failed(db, job_id, f"could not start: {exc}")
@@ -169,7 +204,7 @@ def create_training_job(
 
 @router.get("/jobs", response_model=list[TrainingJobPublic], tags=["training"])
 def list_training_jobs(
-    db: Db, set_id: Annotated[int | None, Query(alias="setId", description="Only this set's jobs.")] = None
+    db: Db, set_id: Annotated[int | None, Query(alias="setId", description="Only this set's jobs.", **ID_RANGE)] = None
 ) -> list[TrainingJobPublic]:
     """Training jobs, newest first."""
     if set_id is not None:

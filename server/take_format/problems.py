@@ -12,7 +12,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from .limits import MAX_FRAMES, TAKE_FEATURE_BLOCKS, TakeFormatError
+from .limits import MAX_FRAMES, MAX_TAKE_HOURS, MAX_TAKE_MS, TAKE_FEATURE_BLOCKS, TakeFormatError, name_character_problem
 from .schema import type_name
 from .writer import js_number
 
@@ -52,10 +52,25 @@ def _whole_number(v: Any, ctx: dict[str, Any]) -> str:
     return f"must be a whole number, not {js_number(got) if type(got) in (int, float) else type_name(got)}"
 
 
+def _not_a_number(v: Any, ctx: dict[str, Any]) -> str:
+    if type(v) is int:  # too large for a double: JavaScript reads it as Infinity
+        return "is infinite; values must be finite"
+    return f"must be a number, not {type_name(v)}"
+
+
+def _bad_name(v: Any, ctx: dict[str, Any]) -> str:
+    # The name pattern (schema.NAME_PATTERN) fails on a forbidden character, or on nothing visible.
+    return (name_character_problem(v) if isinstance(v, str) else None) or "is empty"
+
+
+# Times in a take (schema.TakeTime).
+_TIME_FIELDS = ("tMs", "durationMs", "startMs", "endMs")
+
 # Error type → the rest of the sentence after the location, from the input and pydantic's context.
 _SIMPLE: dict[str, Any] = {
     "missing": lambda v, ctx: "is missing",
-    "float_type": lambda v, ctx: f"must be a number, not {type_name(v)}",
+    "float_type": _not_a_number,
+    "string_pattern_mismatch": _bad_name,
     "finite_number": lambda v, ctx: f"is {'NaN' if v != v else 'infinite'}; values must be finite",
     "whole_number": _whole_number,
     "number_list": lambda v, ctx: f"must be a list of numbers, not {type_name(ctx.get('got'))}",
@@ -91,6 +106,8 @@ def message(error: dict[str, Any], prefix: Loc = (), index_offset: int = 0) -> s
         return f"{where(loc[:-1])} has an unknown block {json.dumps(loc[-1], ensure_ascii=False)}; a take keeps only {blocks}"
     if loc == ("frames",) and kind == "too_short":
         return "the take has no frames: there is nothing to play"
+    if kind == "less_than_equal" and loc and loc[-1] in _TIME_FIELDS:
+        return f"{at} is {js_number(v)} ms; a take lasts at most {MAX_TAKE_HOURS} hours ({MAX_TAKE_MS} ms)"
     if loc == ("frames",) and kind == "too_long":
         return f"the take would have {ctx.get('actual_length')} frames; at most {MAX_FRAMES} (two hours at 30 fps)"
     simple = _SIMPLE.get(kind)

@@ -196,11 +196,19 @@ def _reject_constant(name: str) -> float:
     raise ValueError(name)
 
 
+def parse_json_int(digits: str) -> int | float:
+    """json's ``parse_int`` for take text (also for any reader of take files in pieces)."""
+    # An integer too long for a double (over 300 digits) is read as JavaScript reads it, Infinity
+    # (the validator then says "is infinite", as the browser does), and no 4300-digit string reaches
+    # int(), which refuses it with a ValueError.
+    return int(digits) if len(digits) <= 300 else float(digits)
+
+
 def parse_json_text(text: str) -> Any:
     """JSON text → value, with the parse error said in words (where, and whether the file is cut off)."""
     if text.strip() == "":
         raise TakeFormatError("the file is empty: it holds no take")
     try:
-        return json.loads(text, parse_constant=_reject_constant)
+        return json.loads(text, parse_constant=_reject_constant, parse_int=parse_json_int)
     except (ValueError, RecursionError) as exc:
         raise _not_json(text, str(exc)) from None

@@ -2,7 +2,9 @@
 
 These classes are the source of ``schemas/take.v1.schema.json`` (JSON Schema) and of the TypeScript
 types in web/src/formats/schema.d.ts (``npm run gen:api`` writes both; ``npm test`` checks they are
-current). They say everything a schema can say: types, required fields, enums, fixed lengths, ranges.
+current). They say everything a schema can say: types, required fields, enums, fixed lengths, ranges
+(limits.py: times within 24 hours, ids and counts JavaScript holds exactly), names without control
+or bidirectional control characters.
 What it cannot say — times that increase, a track that covers the take, labels that belong to the
 recognizer, lengths that depend on another field — is checked in ``validate.py``.
 
@@ -13,6 +15,7 @@ except inside ``features`` where an unknown block is an error (a take never keep
 from __future__ import annotations
 
 import math
+import sys
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
@@ -25,10 +28,15 @@ from .limits import (
     CANONICAL_LABELS,
     LANDMARK_VALUES,
     MATRIX_VALUES,
+    FORBIDDEN_NAME_CLASS,
+    MAX_FPS,
     MAX_FRAMES,
+    MAX_IMAGE_PX,
+    MAX_JS_INTEGER,
     MAX_LABELS,
     MAX_NAME_CHARS,
     MAX_SEGMENTS,
+    MAX_TAKE_MS,
     TAKE_FORMAT,
     TAKE_SCHEMA_VERSION,
 )
@@ -55,9 +63,18 @@ def _is_number(v: Any) -> bool:
     return type(v) in (int, float)
 
 
+_MAX_DOUBLE = sys.float_info.max
+
+
 def _whole(v: Any) -> Any:
     # JavaScript has one number type, so 3.0 is a whole number; a boolean is not a number.
-    if not _is_number(v) or not math.isfinite(v) or v != int(v):
+    if type(v) is int:
+        if abs(v) > _MAX_DOUBLE:  # past any double: JavaScript reads it as Infinity
+            raise PydanticCustomError("finite_number", "must be finite", {})
+        return v  # the range (le) says what is too large
+    if type(v) is float and not math.isfinite(v):
+        raise PydanticCustomError("finite_number", "must be finite", {})
+    if not _is_number(v) or v != int(v):
         raise PydanticCustomError("whole_number", "must be a whole number", {"got": v})
     return int(v)
 
@@ -94,9 +111,15 @@ class _Part(BaseModel):
 
 # Strict: a string or a boolean is not a number here, as in JavaScript; integers count as numbers.
 Number = Annotated[float, Field(strict=True, allow_inf_nan=False)]
-WholeNumber = Annotated[int, Field(ge=0), BeforeValidator(_whole)]
-Id = Annotated[int, Field(ge=1, description="A server id (1, 2, ...)."), BeforeValidator(_whole)]
-Name = Annotated[str, Field(min_length=1, max_length=MAX_NAME_CHARS, pattern=r"\S"), BeforeValidator(_not_blank)]
+# A time in a take (limits.MAX_TAKE_MS: a take lasts at most 24 hours).
+TakeTime = Annotated[Number, Field(le=MAX_TAKE_MS)]
+# Whole numbers JavaScript holds exactly (limits.MAX_JS_INTEGER).
+WholeNumber = Annotated[int, Field(ge=0, le=MAX_JS_INTEGER), BeforeValidator(_whole)]
+Pixels = Annotated[int, Field(ge=0, le=MAX_IMAGE_PX), BeforeValidator(_whole)]
+Id = Annotated[int, Field(ge=1, le=MAX_JS_INTEGER, description="A server id (1, 2, ...)."), BeforeValidator(_whole)]
+# Something visible, and none of limits.FORBIDDEN_NAME_CLASS (control and bidirectional control characters).
+NAME_PATTERN = rf"^[^{FORBIDDEN_NAME_CLASS}]*[^\s{FORBIDDEN_NAME_CLASS}][^{FORBIDDEN_NAME_CLASS}]*$"
+Name = Annotated[str, Field(min_length=1, max_length=MAX_NAME_CHARS, pattern=NAME_PATTERN), BeforeValidator(_not_blank)]
 Label = Annotated[str, Field(min_length=1, max_length=MAX_LABEL_CHARS, pattern=r"\S"), BeforeValidator(_not_blank)]
 Labels = Annotated[list[Label], Field(min_length=1, max_length=MAX_LABELS, description="Distinct label names, neutral first.")]
 Blendshapes = Annotated[_number_list(BLENDSHAPE_COUNT), Field(description="52 scores in BLENDSHAPE_NAMES order (common/blendshapes.json).")]
@@ -107,8 +130,8 @@ class TakeSource(_Part):
 
     kind: Literal["camera", "file"]
     label: Annotated[str, Field(max_length=MAX_NAME_CHARS, description="Camera label or file name, for the list.")]
-    widthPx: WholeNumber
-    heightPx: WholeNumber
+    widthPx: Pixels
+    heightPx: Pixels
 
 
 class TakeCharacterRef(_Part):
@@ -230,7 +253,7 @@ class TakeCanonical(_Part):
 class TakeFrame(_Part):
     """One processed frame. When ``face`` is false every per-face field is null."""
 
-    tMs: Annotated[Number, Field(description="ms from the take's first frame (0), strictly increasing.")]
+    tMs: Annotated[TakeTime, Field(description="ms from the take's first frame (0), strictly increasing.")]
     face: bool
     landmarks: Annotated[_number_list(LANDMARK_VALUES, " (478 points × x, y, z)"), Field(description="478 × (x, y, z) normalised image coordinates, unmirrored.")] | None = None
     blendshapes: Annotated[Blendshapes, Field(description="52 raw blendshape scores.")] | None = None
@@ -251,8 +274,8 @@ class TakeFrame(_Part):
 
 
 class TrackSegment(_Part):
-    startMs: Number
-    endMs: Number
+    startMs: TakeTime
+    endMs: TakeTime
     label: Label
 
 
@@ -281,8 +304,8 @@ class Take(_Part):
     name: Name
     createdAt: Annotated[str, Field(min_length=1, max_length=64, pattern=r"\S", description="ISO 8601."), BeforeValidator(_not_blank)]
     source: TakeSource
-    fps: Annotated[Number, Field(gt=0, le=1000, description="Median frame rate of the recording (frames / s).")]
-    durationMs: Annotated[Number, Field(description="After the last frame's tMs.")]
+    fps: Annotated[Number, Field(gt=0, le=MAX_FPS, description="Median frame rate of the recording (frames / s).")]
+    durationMs: Annotated[TakeTime, Field(description="After the last frame's tMs.")]
     character: TakeCharacterRef
     recognizer: TakeRecognizerRef | None = None
     frames: Annotated[list[TakeFrame], Field(min_length=1, max_length=MAX_FRAMES)]

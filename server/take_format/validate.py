@@ -13,7 +13,7 @@ from typing import Any
 
 from pydantic import TypeAdapter, ValidationError
 
-from .limits import MAX_FRAMES, TAKE_FORMAT, TAKE_SCHEMA_VERSION, TakeFormatError
+from .limits import MAX_FPS, MAX_FRAMES, TAKE_FORMAT, TAKE_SCHEMA_VERSION, TakeFormatError
 from .problems import Loc, raise_first
 from .scanner import parse_json_text
 from .schema import (
@@ -25,6 +25,7 @@ from .schema import (
     TakeFrame,
     TakeRecognizerRef,
     TakeSource,
+    TakeTime,
     type_name,
 )
 from .writer import js_number
@@ -32,6 +33,7 @@ from .writer import js_number
 
 _NAME = TypeAdapter(Name)
 _NUMBER = TypeAdapter(Number)
+_TIME = TypeAdapter(TakeTime)
 _SOURCE = TypeAdapter(TakeSource)
 _CHARACTER = TypeAdapter(TakeCharacterRef)
 _RECOGNIZER = TypeAdapter(TakeRecognizerRef | None)
@@ -57,7 +59,7 @@ def _distinct(labels: list[str], where: str) -> list[str]:
 
 
 def validate_name(v: Any, where: str = "name") -> str:
-    """A take's name: a non-empty string of at most MAX_NAME_CHARS."""
+    """A take's name: a non-empty string of at most MAX_NAME_CHARS, without control or bidirectional control characters."""
     return _checked(_NAME, v, (where,))
 
 
@@ -169,10 +171,10 @@ def validate_header(o: dict[str, Any]) -> None:
 
 
 def validate_fps(v: Any, where: str = "fps") -> float:
-    """Frames per second: finite and in (0, 1000]."""
+    """Frames per second: finite and in (0, MAX_FPS]."""
     fps = _checked(_NUMBER, v, (where,))
-    if not 0 < fps <= 1000:
-        raise TakeFormatError(f"{where} is {js_number(fps)}; it must be above 0 and at most 1000")
+    if not 0 < fps <= MAX_FPS:
+        raise TakeFormatError(f"{where} is {js_number(fps)}; it must be above 0 and at most {MAX_FPS}")
     return fps
 
 
@@ -183,8 +185,8 @@ def _duration_rule(duration: float, frames: list[dict[str, Any]], where: str) ->
 
 
 def validate_duration(v: Any, frames: list[dict[str, Any]], where: str = "durationMs") -> float:
-    """durationMs: after the last frame (the last frame lasts until the take ends)."""
-    duration = _checked(_NUMBER, v, (where,))
+    """durationMs: after the last frame (the last frame lasts until the take ends), at most MAX_TAKE_MS."""
+    duration = _checked(_TIME, v, (where,))
     _duration_rule(duration, frames, where)
     return duration
 

@@ -146,13 +146,25 @@ INVALID_VARIANTS: list[dict[str, Any]] = [
     {"name": "recognizer label twice", "set": [["recognizer", "labels"], ["neutral", "wink", "wink"]], "error": 'recognizer.labels names "wink" twice'},
     {"name": "feature block null", "set": [["frames", 0, "features", "eq5"], None], "error": "frame 0: features.eq5 must be a list of numbers, not null"},
     {"name": "head pose not an object", "set": [["frames", 1, "headPose"], [1, 2]], "error": "frame 1: headPose must be an object, not a list"},
+    {"name": "tMs past 24 hours", "set": [["frames", 3, "tMs"], 1e20], "error": "frame 3: tMs is 100000000000000000000 ms; a take lasts at most 24 hours (86400000 ms)"},
+    {"name": "duration past 24 hours", "set": [["durationMs"], 86400000.5], "error": "durationMs is 86400000.5 ms; a take lasts at most 24 hours (86400000 ms)"},
+    {"name": "segment end past 24 hours", "set": [["track", "segments", 1, "endMs"], 1e20], "error": "track segment 1.endMs is 100000000000000000000 ms; a take lasts at most 24 hours"},
+    {"name": "fps too long for a number", "replace": ['"fps":30', '"fps":1' + "0" * 400], "error": "fps is infinite; values must be finite"},
+    {"name": "width past 65535", "set": [["source", "widthPx"], 65536], "error": "source.widthPx is 65536; it must be at most 65535"},
+    {"name": "id past JavaScript's exact integers", "set": [["recognizer", "setId"], 2**53], "error": "recognizer.setId is 9007199254740992; it must be at most 9007199254740991"},
+    {"name": "size past JavaScript's exact integers", "set": [["video"], {"mime": "video/webm", "sizeBytes": 2**53}], "error": "video.sizeBytes is 9007199254740992; it must be at most 9007199254740991"},
+    {"name": "NUL in the name", "set": [["name"], "take\u0000one"], "error": "name has a control character (U+0000) at character 5; remove it"},
+    {"name": "newline in the name", "set": [["name"], "two\nlines"], "error": "name has a control character (U+000A) at character 4"},
+    {"name": "right-to-left override in the name", "set": [["name"], "take\u202egpj.exe"], "error": "name has a bidirectional control character (U+202E) at character 5; remove it"},
+    {"name": "bidi isolate in the name", "set": [["name"], "\u2067take"], "error": "name has a bidirectional control character (U+2067) at character 1"},
 ]
 
 
 # What refuses each variant: "json" (not JSON at all), "rule" (valid against the schema — times,
 # coverage, labels that belong: what validate.py checks by hand), else "schema" (the JSON Schema in
 # docs/formats/ refuses it too; both test suites check that split).
-JSON_VARIANTS = frozenset({"truncated in the frames", "truncated in the name", "empty file", "not JSON at all", "NaN literal"})
+# "fps too long for a number" is valid JSON, but a text edit: JSON readers turn it into Infinity.
+JSON_VARIANTS = frozenset({"truncated in the frames", "truncated in the name", "empty file", "not JSON at all", "NaN literal", "fps too long for a number"})
 RULE_VARIANTS = frozenset({
     "tMs goes back", "tMs repeats", "first frame not at 0", "face false with landmarks", "posterior of wrong length",
     "label not the recognizer's", "duration before last frame", "track does not reach the end", "track does not start at 0",

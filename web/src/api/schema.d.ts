@@ -249,7 +249,8 @@ export interface paths {
         };
         /**
          * Health
-         * @description Report version, schema version, and whether data can be saved; 503 when it cannot.
+         * @description Report version, schema version, whether data can be saved and the disk's free space; 503 when
+         *     data cannot be saved or the disk is below its free-space margin.
          */
         get: operations["getHealth"];
         put?: never;
@@ -444,6 +445,9 @@ export interface paths {
         /**
          * Import Expression Set
          * @description Create a new set (new ids) from an export file; all of it is stored, or nothing is.
+         *
+         *     The file is spooled to the data folder's disk and read one recording at a time in a worker
+         *     thread (server/set_import.py), so memory stays a few recordings' worth and the server answers meanwhile.
          */
         post: operations["importExpressionSet"];
         delete?: never;
@@ -536,6 +540,9 @@ export interface paths {
         /**
          * Create Training Job
          * @description Start training the set's recordings in a worker process; follow it at /jobs/{jobId}(/events).
+         *
+         *     One job per set at a time (409 while one is queued or running), and at most max_queued_jobs
+         *     waiting for a free worker (429 with Retry-After beyond that).
          */
         post: operations["createTrainingJob"];
         delete?: never;
@@ -600,6 +607,9 @@ export interface paths {
         /**
          * Import Take
          * @description Store a take file as a new take (new id); checked first, so a bad file stores nothing. Its video is not in the file.
+         *
+         *     The file is spooled to the data folder's disk and read in pieces in a worker thread, so memory
+         *     stays a few frames' worth however long the take, and the server answers meanwhile.
          */
         post: operations["importTake"];
         delete?: never;
@@ -710,7 +720,7 @@ export interface paths {
         get: operations["getTakeVideo"];
         /**
          * Put Take Video
-         * @description Keep the take's source video alongside it (replaces an earlier one).
+         * @description Keep the take's source video alongside it (replaces an earlier one); the old one stays until the new one is whole.
          */
         put: operations["putTakeVideo"];
         post?: never;
@@ -1221,6 +1231,11 @@ export interface components {
          * @description Health report; field names are camelCase on the wire.
          */
         Health: {
+            /**
+             * Datadirfreebytes
+             * @description Free bytes on the data folder's disk (null when the OS cannot tell); below min_free_disk_bytes writes get 507 and this report is 503, degraded.
+             */
+            dataDirFreeBytes: number | null;
             /** Datadirwritable */
             dataDirWritable: boolean;
             /** Schemaversion */
@@ -2810,13 +2825,14 @@ export interface operations {
     importExpressionSet: {
         parameters: {
             query?: {
-                /** @description Name for the new set. */
+                /** @description Name for the new set (the same rules as any set name). */
                 name?: string | null;
             };
             header?: never;
             path?: never;
             cookie?: never;
         };
+        /** @description An expression-set export file, as GET /sets/{setId}/export writes it. */
         requestBody: {
             content: {
                 "application/json": components["schemas"]["ExpressionSetExport"];
@@ -2852,6 +2868,15 @@ export interface operations {
             };
             /** @description The request is invalid; detail names the problem. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The data folder's disk is full; detail says how much is free. */
+            507: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3156,9 +3181,29 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorResponse"];
                 };
             };
+            /** @description The set already has a job queued or running. */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
             /** @description The request is invalid; detail names the problem. */
             422: {
                 headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The training queue is full (max_queued_jobs); retry after the Retry-After seconds. */
+            429: {
+                headers: {
+                    /** @description Seconds to wait before retrying. */
+                    "Retry-After"?: number;
                     [name: string]: unknown;
                 };
                 content: {
@@ -3342,6 +3387,15 @@ export interface operations {
             };
             /** @description The request is invalid; detail names the problem. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The data folder's disk is full; detail says how much is free. */
+            507: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3761,6 +3815,15 @@ export interface operations {
             };
             /** @description The request is invalid; detail names the problem. */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorResponse"];
+                };
+            };
+            /** @description The data folder's disk is full; detail says how much is free. */
+            507: {
                 headers: {
                     [name: string]: unknown;
                 };

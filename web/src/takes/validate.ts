@@ -30,6 +30,14 @@ export const MAX_FRAMES = 216_000;
 export const MAX_NAME_CHARS = 200;
 export const MAX_LABELS = 64;
 const MAX_LABEL_CHARS = 64;
+/** A take lasts at most 24 hours: every tMs, durationMs and track time is at most this (server/take_format/limits.py). */
+export const MAX_TAKE_HOURS = 24;
+export const MAX_TAKE_MS = MAX_TAKE_HOURS * 60 * 60 * 1000;
+export const MAX_FPS = 1000;
+/** A source's width and height. */
+export const MAX_IMAGE_PX = 65_535;
+/** Ids, sizes and entries: whole numbers a double holds exactly. */
+const MAX_JS_INTEGER = Number.MAX_SAFE_INTEGER;
 const TRACK_ORIGINS = ['live', 'edited', 'redecoded'] as const;
 const SOURCE_KINDS = ['camera', 'file'] as const;
 const CHARACTER_KINDS = ['cutout', 'mesh'] as const;
@@ -212,16 +220,60 @@ function number(v: unknown, where: string): number {
   return x;
 }
 
-function integer(v: unknown, where: string, minimum = 0): number {
-  if (typeof v !== 'number' || !Number.isFinite(v) || !Number.isInteger(v)) {
+function integer(v: unknown, where: string, minimum = 0, maximum = MAX_JS_INTEGER): number {
+  if (typeof v === 'number' && !Number.isFinite(v)) number(v, where);
+  if (typeof v !== 'number' || !Number.isInteger(v)) {
     fail(`${where} must be a whole number, not ${typeof v === 'number' ? num(v) : typeName(v)}`);
   }
   const x = v as number;
   if (x < minimum) fail(`${where} must be at least ${minimum}, not ${num(x)}`);
+  if (x > maximum) fail(`${where} is ${num(x)}; it must be at most ${maximum}`);
+  return x;
+}
+
+/** A time in the take (ms): finite and at most MAX_TAKE_MS. */
+function time(v: unknown, where: string): number {
+  const x = number(v, where);
+  if (x > MAX_TAKE_MS) fail(`${where} is ${num(x)} ms; a take lasts at most ${MAX_TAKE_HOURS} hours (${MAX_TAKE_MS} ms)`);
   return x;
 }
 
 const optionalId = (v: unknown, where: string): number | null => (v === null || v === undefined ? null : integer(v, where, 1));
+
+/**
+ * Why `s` cannot be a name (without the field), or null: control characters (U+0000-U+001F,
+ * U+007F-U+009F) and the bidirectional embedding, override and isolate characters (U+202A-U+202E,
+ * U+2066-U+2069) are refused; the left-to-right and right-to-left marks are allowed. Positions count
+ * characters (code points) from 1. Same words as server/take_format/limits.py name_character_problem.
+ */
+export function nameCharacterProblem(s: string): string | null {
+  let i = 0;
+  for (const ch of s) {
+    i += 1;
+    const cp = ch.codePointAt(0)!;
+    let what: string;
+    let why: string;
+    if (cp <= 0x1f || (cp >= 0x7f && cp <= 0x9f)) {
+      what = 'a control character';
+      why = 'a name is one line of visible text';
+    } else if ((cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069)) {
+      what = 'a bidirectional control character';
+      why = 'it makes the name display in another order than it is written';
+    } else {
+      continue;
+    }
+    return `has ${what} (U+${cp.toString(16).toUpperCase().padStart(4, '0')}) at character ${i}; remove it (${why})`;
+  }
+  return null;
+}
+
+/** A take's name: a non-empty string of at most MAX_NAME_CHARS, without control or bidirectional control characters. */
+function takeName(v: unknown, where: string): string {
+  const s = string(v, where);
+  const problem = nameCharacterProblem(s);
+  if (problem !== null) fail(`${where} ${problem}`);
+  return s;
+}
 
 function string(v: unknown, where: string, maxChars = MAX_NAME_CHARS, allowEmpty = false): string {
   if (typeof v !== 'string') fail(`${where} must be a string, not ${typeName(v)}`);
@@ -283,8 +335,8 @@ function source(v: unknown): Take['source'] {
   return {
     kind: choice(o.kind, 'source.kind', SOURCE_KINDS),
     label: string(o.label, 'source.label', MAX_NAME_CHARS, true),
-    widthPx: integer(o.widthPx, 'source.widthPx'),
-    heightPx: integer(o.heightPx, 'source.heightPx'),
+    widthPx: integer(o.widthPx, 'source.widthPx', 0, MAX_IMAGE_PX),
+    heightPx: integer(o.heightPx, 'source.heightPx', 0, MAX_IMAGE_PX),
   };
 }
 
@@ -407,7 +459,7 @@ export function validateFrame(v: unknown, i: number, labels: readonly string[] |
     }
   }
   return {
-    tMs: number(o.tMs, `${where}: tMs`),
+    tMs: time(o.tMs, `${where}: tMs`),
     face,
     landmarks,
     blendshapes: arr('blendshapes', BLENDSHAPE_COUNT),
@@ -463,8 +515,8 @@ export function validateTrack(v: unknown, durationMs: number, where = 'track'): 
   segments.forEach((raw, k) => {
     const sw = `${where} segment ${k}`;
     const s = object(raw, sw);
-    const start = number(s.startMs, `${sw}.startMs`);
-    const stop = number(s.endMs, `${sw}.endMs`);
+    const start = time(s.startMs, `${sw}.startMs`);
+    const stop = time(s.endMs, `${sw}.endMs`);
     const label = string(s.label, `${sw}.label`, MAX_LABEL_CHARS);
     if (!labels.includes(label)) fail(`${sw}: label ${JSON.stringify(label)} is not in ${where}.labels (${labels.join(', ')})`);
     if (k === 0 && start !== 0) fail(`${where} starts at ${num(start)} ms; it must start at 0 ms`);
@@ -493,16 +545,16 @@ export function validateHeader(o: Obj): void {
   if (ver < 1) fail(`take schema version ${ver} is unknown (this app reads version ${TAKE_SCHEMA_VERSION})`);
 }
 
-/** Frames per second: finite and in (0, 1000]. */
+/** Frames per second: finite and in (0, MAX_FPS]. */
 export function validateFps(v: unknown, where = 'fps'): number {
   const fps = number(v, where);
-  if (!(fps > 0 && fps <= 1000)) fail(`${where} is ${num(fps)}; it must be above 0 and at most 1000`);
+  if (!(fps > 0 && fps <= MAX_FPS)) fail(`${where} is ${num(fps)}; it must be above 0 and at most ${MAX_FPS}`);
   return fps;
 }
 
-/** durationMs: after the last frame (the last frame lasts until the take ends). */
+/** durationMs: after the last frame (the last frame lasts until the take ends), at most MAX_TAKE_MS. */
 export function validateDuration(v: unknown, frames: readonly TakeFrame[], where = 'durationMs'): number {
-  const duration = number(v, where);
+  const duration = time(v, where);
   const last = frames.length ? frames[frames.length - 1].tMs : 0;
   if (!(duration > last)) fail(`${where} is ${num(duration)} but the last frame is at ${num(last)} ms; it must end after it`);
   return duration;
@@ -526,7 +578,7 @@ export function validateTake(json: unknown): Take {
     format: TAKE_FORMAT,
     schemaVersion: TAKE_SCHEMA_VERSION,
     id: optionalId(v.id, 'id'),
-    name: string(v.name, 'name'),
+    name: takeName(v.name, 'name'),
     createdAt: string(v.createdAt, 'createdAt', 64),
     source: source(v.source),
     fps: validateFps(v.fps),
