@@ -3,11 +3,13 @@
  * then the fake camera plays her calibration take (each canonical expression held in turn), Pip is
  * switched to the perceptual mode, and on the
  * drawn frames where the landmarker sees a smile the database entry Pip shows is a joy entry, where
- * it sees the brows raised with the mouth open a surprise entry. Switching to blend and back to
- * geometric works live. Judged per drawn frame, never per second; nothing leaves the machine.
+ * it sees the brows raised with the mouth open a surprise entry. Switching to blend, to regressed
+ * (seed 002's rig regressor: Pip grins while she smiles) and back to geometric works live. Judged
+ * per drawn frame, never per second; nothing leaves the machine.
  */
 import { expect, test, type Page } from '@playwright/test';
 import { blendshapeIndex } from '../web/src/geometry/blendshapes';
+import { PIP_RIG } from '../web/src/characters/mesh/stylised/rigs';
 import path from 'node:path';
 import { FIXTURES, framesProcessed, outsideRequests, untilWithinFrames, watchPage } from './helpers';
 
@@ -22,6 +24,8 @@ interface Sample {
   label: string | null;
   /** The frame's decided expression took part in the retrieval (a 'decision' pack, α > 0). */
   expressionUsed: boolean;
+  /** Pip's two grin controls as the retarget pose gives them (mean). */
+  grin: number;
 }
 
 /**
@@ -37,7 +41,7 @@ const MIN_FRAMES = 24;
 
 async function sampleFrames(page: Page) {
   await page.evaluate(
-    ({ smileL, smileR, browUp, jaw }) => {
+    ({ smileL, smileR, browUp, jaw, grinL, grinR }) => {
       const w = window as unknown as { __samples: Sample[] };
       w.__samples = [];
       window.mimic!.onRendered((r) => {
@@ -51,10 +55,11 @@ async function sampleFrames(page: Page) {
           mode: m.getAttribute('data-retarget-mode'),
           label: m.getAttribute('data-retarget-label'),
           expressionUsed: r.rig?.retarget?.expressionUsed === true,
+          grin: r.rig?.retarget ? (r.rig.retarget.controls[grinL] + r.rig.retarget.controls[grinR]) / 2 : 0,
         });
       });
     },
-    { smileL: blendshapeIndex('mouthSmileLeft'), smileR: blendshapeIndex('mouthSmileRight'), browUp: blendshapeIndex('browInnerUp'), jaw: blendshapeIndex('jawOpen') },
+    { smileL: blendshapeIndex('mouthSmileLeft'), smileR: blendshapeIndex('mouthSmileRight'), browUp: blendshapeIndex('browInnerUp'), jaw: blendshapeIndex('jawOpen'), grinL: PIP_RIG.controlIndex.grinL, grinR: PIP_RIG.controlIndex.grinR },
   );
 }
 
@@ -115,10 +120,27 @@ test('Pip retargets the performer perceptually: joy and surprise land on entries
   testInfo.annotations.push({ type: 'expression used', description: `${(100 * used).toFixed(0)} % of ${drawn.length} perceptual frames` });
   expect(used, 'share of perceptual frames retrieved with the decided expression').toBeGreaterThan(0.9);
 
-  // Blend, then geometric, live: the character follows on the next drawn frames.
+  // Blend, then regressed (seed 002's rig regressor), then geometric, live: the character follows on the next drawn frames.
   await page.getByLabel('Retarget mode').selectOption('blend');
   await expect(mesh).toHaveAttribute('data-retarget-mode', 'blend');
-  await page.keyboard.press('g'); // G cycles: blend → geometric
+  await page.keyboard.press('g'); // G cycles: blend → regressed
+  await expect(picker).toHaveAttribute('data-mode', 'regressed');
+  await expect(picker).toHaveAttribute('data-state', 'ready');
+  await expect(page.getByTestId('retarget-status')).toContainText('Rig regressor');
+  await expect(mesh).toHaveAttribute('data-retarget-mode', 'regressed');
+  // The regressor grins Pip when the performer smiles. (Not "more than when she does not": its
+  // targets are §3.2's — the entries nearest by the decided expression first — and the canonical
+  // network decides joy for most of this smiling photograph's take, so Pip grins often in it.)
+  const regressedFrom = (await samples(page)).length;
+  const regressed = async () => (await samples(page)).slice(regressedFrom).filter((s) => s.mode === 'regressed');
+  await untilWithinFrames(page, 'smiles drawn in regressed mode', async () => (await regressed()).filter(SHOWS.joy).length >= MIN_FRAMES, 3000);
+  const reg = await regressed();
+  const meanGrin = (xs: Sample[]) => xs.reduce((t, s) => t + s.grin, 0) / Math.max(1, xs.length);
+  const smiling = reg.filter(SHOWS.joy);
+  const other = reg.filter((s) => !SHOWS.joy(s) && s.smile < restSmile + 0.1);
+  testInfo.annotations.push({ type: 'regressed grin', description: `smiling ${meanGrin(smiling).toFixed(2)} (${smiling.length} frames), not smiling ${meanGrin(other).toFixed(2)} (${other.length})` });
+  expect(meanGrin(smiling), 'Pip’s grin in regressed mode while the performer smiles').toBeGreaterThan(0.3);
+  await page.keyboard.press('g'); // regressed → geometric
   await expect(picker).toHaveAttribute('data-mode', 'geometric');
   await expect(mesh).toHaveAttribute('data-retarget-mode', 'geometric');
   await expect(mesh).toHaveAttribute('data-retarget-entry', '-1');

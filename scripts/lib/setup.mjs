@@ -223,6 +223,11 @@ export function ensureCharacterPacks() {
   ensureShippedModels('characters', 'npm run characters:db -- --character all, then python -m training.characters.ship');
 }
 
+/** Seed 002's rig regressors (models/rigs, written by `npm run rig:train`): optional per character. */
+export function ensureRigRegressors() {
+  ensureShippedModels('rigs', 'npm run rig:train');
+}
+
 /** Production build of the web app, redone only when its inputs change. */
 export function ensureWebBuild() {
   const hash = hashInputs(['web', 'public', 'package-lock.json']);
@@ -240,6 +245,7 @@ export function setupApp({ profile = 'app' } = {}) {
   ensureCanonicalModels();
   ensureSemanticFaceModel();
   ensureCharacterPacks();
+  ensureRigRegressors();
   ensureWasm();
   ensureWebBuild();
 }

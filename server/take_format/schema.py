@@ -180,11 +180,11 @@ def _unit_controls(v: Any) -> Any:
 
 
 class TakeRetarget(_Part):
-    """The pose perceptual retargeting (seed 001) chose for one character: a database entry and its controls."""
+    """The pose perceptual retargeting (seed 001) or the rig regressor (seed 002) gave one character: its controls and the nearest database entry."""
 
     characterId: Annotated[str, Field(min_length=1, max_length=MAX_LABEL_CHARS, pattern=r"\S"), BeforeValidator(_not_blank)]
-    mode: Literal["perceptual", "blend"]
-    entry: Annotated[WholeNumber, Field(description="The database entry (line of the character's entries.jsonl).")]
+    mode: Literal["perceptual", "blend", "regressed"]
+    entry: Annotated[WholeNumber, Field(description="The database entry (line of the character's entries.jsonl); in regressed mode the nearest one.")]
     label: Literal[CANONICAL_LABELS]  # type: ignore[valid-type]
     labelSource: Literal[RETARGET_LABEL_SOURCES]  # type: ignore[valid-type]
     controls: Annotated[

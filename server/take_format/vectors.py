@@ -119,7 +119,7 @@ INVALID_VARIANTS: list[dict[str, Any]] = [
     {"name": "first frame not at 0", "set": [["frames", 0, "tMs"], 5], "error": "the first frame must be at 0 ms"},
     {"name": "face false with landmarks", "set": [["frames", 0, "face"], False], "error": "frame 0: face is false but landmarks are given"},
     {"name": "rig channel missing", "delete": ["frames", 1, "rig", "jawOpen"], "error": "frame 1: rig.jawOpen is missing"},
-    {"name": "unknown retarget mode", "set": [["frames", 3, "rig", "retarget", "mode"], "magic"], "error": "frame 3: rig.retarget.mode must be one of perceptual, blend"},
+    {"name": "unknown retarget mode", "set": [["frames", 3, "rig", "retarget", "mode"], "magic"], "error": "frame 3: rig.retarget.mode must be one of perceptual, blend, regressed"},
     {"name": "retarget without controls", "delete": ["frames", 3, "rig", "retarget", "controls"], "error": "frame 3: rig.retarget.controls is missing"},
     {"name": "posterior of wrong length", "set": [["frames", 0, "posterior"], [1]], "error": "frame 0: posterior has 1 values; expected 3"},
     {"name": "label not the recognizer's", "set": [["frames", 0, "label"], "smile"], "error": "frame 0: label \"smile\" is not one of the recognizer's labels"},

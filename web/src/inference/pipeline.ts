@@ -39,6 +39,7 @@ import {
   type Retriever,
 } from '../rig/retarget';
 import { canonicalDistribution } from '../rig/retrieval';
+import type { RigRegressor } from '../rig/regressor';
 
 /** What the landmarker reports for one frame, every face. */
 export interface RawFaces {
@@ -85,7 +86,13 @@ export interface PipelineState {
   /** Perceptual retargeting (seed 001): the performer's neutral geometry and the smoothed pose. */
   readonly retarget: RetargetState;
   /** The character retargeted onto, its mode, and its pack's retriever (null until loaded); null: none. */
-  readonly retargetTarget: { readonly characterId: string; readonly mode: RetargetMode; readonly retriever: Retriever | null } | null;
+  readonly retargetTarget: {
+    readonly characterId: string;
+    readonly mode: RetargetMode;
+    readonly retriever: Retriever | null;
+    /** The character's rig regressor (regressed mode), or none: regressed mode then shows retrieval. */
+    readonly regressor?: RigRegressor | null;
+  } | null;
 }
 
 export const INITIAL_PIPELINE_STATE: PipelineState = {
@@ -347,6 +354,7 @@ export function decideFrame(state: PipelineState, tracked: TrackedFrame, canonic
       },
       target.retriever,
       { characterId: target.characterId, mode: target.mode, mirror: rig.mirrored },
+      target.regressor ?? null,
     );
     if (pose) rig = { ...rig, retarget: pose };
   }

@@ -31,6 +31,8 @@ import type { CanonicalReply, CropMessage } from '../canonical/protocol';
 import type { CanonicalResult } from '../canonical/result';
 import { createRetriever, type RetargetMode, type Retriever } from '../rig/retarget';
 import { fetchRetargetPack } from '../rig/retargetPack';
+import { fetchRigRegressor } from '../rig/regressorFetch';
+import type { RigRegressor } from '../rig/regressor';
 
 declare const self: DedicatedWorkerGlobalScope;
 
@@ -90,6 +92,18 @@ function forgetCanonical() {
 
 /** Retarget packs loaded so far, by character (a few MB each; a character switched back to is instant). */
 const retrievers = new Map<string, Promise<Retriever>>();
+/** Rig regressors (regressed mode) by character; null: the app ships none for it. */
+const regressors = new Map<string, Promise<RigRegressor | null>>();
+
+function loadRegressor(characterId: string, baseUrl: string, controlNames: readonly string[] | null, retriever: Retriever): Promise<RigRegressor | null> {
+  let p = regressors.get(characterId);
+  if (!p) {
+    p = fetchRigRegressor(baseUrl, characterId, controlNames ?? undefined, retriever.pack.meta.binary.sha256);
+    p.catch(() => regressors.delete(characterId));
+    regressors.set(characterId, p);
+  }
+  return p;
+}
 /** Bumped by every setRetarget, so a pack that finishes loading late never overrides a newer choice. */
 let retargetRequest = 0;
 
@@ -113,8 +127,9 @@ async function setRetarget(characterId: string | null, mode: RetargetMode, packB
     return;
   }
   // Geometric mode still measures the performer's neutral, so a switch to a retrieval mode is immediate.
-  const known = state.retargetTarget?.characterId === characterId ? state.retargetTarget.retriever : null;
-  state = setRetargetTarget(state, { characterId, mode, retriever: known });
+  const same = state.retargetTarget?.characterId === characterId ? state.retargetTarget : null;
+  const known = same?.retriever ?? null;
+  state = setRetargetTarget(state, { characterId, mode, retriever: known, regressor: same?.regressor ?? null });
   if (mode === 'geometric' && !known) {
     send({ type: 'retarget', status: { characterId, mode, state: 'off', message: 'Geometric mapping: blendshapes drive the rig.' } });
     return;
@@ -123,10 +138,23 @@ async function setRetarget(characterId: string | null, mode: RetargetMode, packB
   try {
     const retriever = await loadRetriever(characterId, packBaseUrl, controlNames);
     if (request !== retargetRequest) return;
-    state = setRetargetTarget(state, { characterId, mode, retriever });
+    // The regressor only for regressed mode; its failure leaves retrieval working, and says so.
+    let regressor: RigRegressor | null = same?.regressor ?? null;
+    let regressorNote = '';
+    if (mode === 'regressed' && !regressor) {
+      try {
+        regressor = await loadRegressor(characterId, packBaseUrl, controlNames, retriever);
+        if (!regressor) regressorNote = ` ${characterId} has no rig regressor (make one with npm run rig:train): showing the retrieved pose.`;
+      } catch (err) {
+        regressorNote = ` The rig regressor is unavailable, showing the retrieved pose: ${message(err)}`;
+      }
+      if (request !== retargetRequest) return;
+    }
+    state = setRetargetTarget(state, { characterId, mode, retriever, regressor });
     const m = retriever.pack.meta;
     const how = m.alpha > 0 ? `α ${m.alpha}, β ${m.beta}` : 'geometry only (α 0: the expression term did not help on the other characters)';
-    send({ type: 'retarget', status: { characterId, mode, state: 'ready', message: `${mode === 'geometric' ? 'Geometric mapping' : `Retrieving from ${retriever.pack.count} database entries`}, ${how}.`, entries: retriever.pack.count, alpha: m.alpha, beta: m.beta } });
+    const what = mode === 'geometric' ? 'Geometric mapping' : mode === 'regressed' && regressor ? `Rig regressor (${regressor.meta.controlNames.length} controls) over ${retriever.pack.count} database entries` : `Retrieving from ${retriever.pack.count} database entries`;
+    send({ type: 'retarget', status: { characterId, mode, state: 'ready', message: `${what}, ${how}.${regressorNote}`, entries: retriever.pack.count, alpha: m.alpha, beta: m.beta } });
   } catch (err) {
     if (request !== retargetRequest) return;
     state = setRetargetTarget(state, { characterId, mode: 'geometric', retriever: null });

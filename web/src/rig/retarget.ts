@@ -22,11 +22,16 @@ import { LABEL_SOURCES, type RetargetPack } from './retargetPack';
 import { REST_WINDOW_MS } from './rig';
 import { relativeGeometry } from './retrieval';
 import { DEFAULT_TRANSITION_FRAMES, INITIAL_KEY_TRANSITION, keyTransitionStep, type KeyTransitionState } from './keyTransition';
+import { regress, regressorInputs, type RigRegressor } from './regressor';
 
 export { DEFAULT_TRANSITION_FRAMES } from './keyTransition';
 
-/** geometric: today's blendshape mapping; perceptual: the retrieved pose; blend: retrieved pose, live jaw, lids and gaze on top. */
-export const RETARGET_MODES = ['geometric', 'perceptual', 'blend'] as const satisfies readonly RetargetMode[];
+/**
+ * geometric: today's blendshape mapping; perceptual: the retrieved pose; blend: retrieved pose, live
+ * jaw, lids and gaze on top; regressed: the character's rig regressor (seed 002), the geometry's own
+ * reading of jaw, lids, brows and mouth corners where it is larger (characters compose that part).
+ */
+export const RETARGET_MODES = ['geometric', 'perceptual', 'blend', 'regressed'] as const satisfies readonly RetargetMode[];
 
 export function isRetargetMode(v: unknown): v is RetargetMode {
   return typeof v === 'string' && (RETARGET_MODES as readonly string[]).includes(v);
@@ -210,6 +215,12 @@ function mirrored(v: Float64Array): Float64Array {
   return out;
 }
 
+function argmax(v: ArrayLike<number>): number {
+  let best = 0;
+  for (let k = 1; k < v.length; k++) if (v[k] > v[best]) best = k;
+  return best;
+}
+
 function mean(rows: readonly Float64Array[]): Float64Array {
   const out = new Float64Array(rows[0].length);
   for (const r of rows) for (let i = 0; i < out.length; i++) out[i] += r[i] / rows.length;
@@ -244,6 +255,7 @@ export function retargetStep(
   input: RetargetInput,
   retriever: Retriever | null,
   settings: RetargetSettings,
+  regressor: RigRegressor | null = null,
 ): [RetargetState, RetargetPose | null] {
   const eq5 = input.landmarks ? (input.eq5 ? Float64Array.from(input.eq5) : faceEq5(input.landmarks, input.widthPx, input.heightPx)) : null;
   if (!eq5 || eq5.some((v) => !Number.isFinite(v))) return [{ ...state, controls: null, transition: INITIAL_KEY_TRANSITION }, null];
@@ -258,10 +270,18 @@ export function retargetStep(
   const expression = input.expression && input.expression.length === pack.featureDim ? input.expression : null;
   const { entry } = retrieve(retriever, expression, query, pack.meta.alpha, pack.meta.beta);
   const c = pack.controlCount;
-  const raw = new Float32Array(c);
+  let raw: Float32Array = new Float32Array(c);
   for (let k = 0; k < c; k++) raw[k] = pack.controls[entry * c + k] / 255;
+  let label = CANONICAL_LABELS[pack.label[entry]];
+  // Regressed (seed 002): the network's controls; the key frames change with the decided expression.
+  const regressed = settings.mode === 'regressed' && regressor !== null;
+  if (regressed) {
+    const decided = pack.meta.expressionFeature === 'decision' ? expression : null;
+    // retrieve() left the (mirrored) query in units of the pack's spread in retriever.queryGeometry.
+    raw = regress(regressor, regressorInputs(retriever.queryGeometry, decided));
+    if (decided) label = CANONICAL_LABELS[argmax(decided)];
+  }
   const smoothed = oneEuroVectorStep(state.controls, raw, input.timestampMs, DEFAULT_ONE_EURO);
-  const label = CANONICAL_LABELS[pack.label[entry]];
   const [transition, shown] = keyTransitionStep(state.controls ? state.transition : INITIAL_KEY_TRANSITION, {
     key: label,
     target: raw,
@@ -272,7 +292,8 @@ export function retargetStep(
   const controls = shown.progress > 0 ? oneEuroVectorSeed(shown.values, input.timestampMs) : smoothed;
   const pose: RetargetPose = {
     characterId: pack.meta.character,
-    mode: settings.mode,
+    // Without its regressor (none shipped, still loading) regressed mode shows the retrieved pose.
+    mode: settings.mode === 'regressed' && !regressed ? 'perceptual' : settings.mode,
     entry: pack.index[entry],
     label,
     labelSource: LABEL_SOURCES[pack.labelSource[entry]],

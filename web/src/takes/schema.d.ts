@@ -110,13 +110,13 @@ export interface components {
         };
         /**
          * TakeRetarget
-         * @description The pose perceptual retargeting (seed 001) chose for one character: a database entry and its controls.
+         * @description The pose perceptual retargeting (seed 001) or the rig regressor (seed 002) gave one character: its controls and the nearest database entry.
          */
         readonly TakeRetarget: {
             readonly characterId: string;
             /** @enum {string} */
-            readonly mode: "perceptual" | "blend";
-            /** @description The database entry (line of the character's entries.jsonl). */
+            readonly mode: "perceptual" | "blend" | "regressed";
+            /** @description The database entry (line of the character's entries.jsonl); in regressed mode the nearest one. */
             readonly entry: number;
             /** @enum {string} */
             readonly label: "neutral" | "anger" | "disgust" | "fear" | "joy" | "sadness" | "surprise";

@@ -404,7 +404,7 @@ function retarget(v: unknown, where: string): NonNullable<TakeRig['retarget']> {
   });
   return {
     characterId: string(o.characterId, `${where}.characterId`, MAX_LABEL_CHARS),
-    mode: choice(o.mode, `${where}.mode`, ['perceptual', 'blend'] as const),
+    mode: choice(o.mode, `${where}.mode`, ['perceptual', 'blend', 'regressed'] as const),
     entry: integer(o.entry, `${where}.entry`),
     label: choice(o.label, `${where}.label`, CANONICAL_LABELS),
     labelSource: choice(o.labelSource, `${where}.labelSource`, LABEL_SOURCES),

@@ -1,7 +1,8 @@
 /**
  * The mesh character's retarget mode (seed 001): geometric (blendshapes drive the rig), perceptual
- * (the database pose whose expression and geometry match the performer's) or blend (that pose with
- * the live jaw, lids and gaze on top), with what the worker says about it. Shortcut: G cycles.
+ * (the database pose whose expression and geometry match the performer's), blend (that pose with
+ * the live jaw, lids and gaze on top) or regressed (seed 002's rig regressor), with what the worker
+ * says about it. Shortcut: G cycles.
  */
 import { RETARGET_MODES, type RetargetMode } from '../rig/retarget';
 import type { RetargetStatus } from '../inference/protocol';
@@ -10,12 +11,14 @@ export const RETARGET_MODE_LABELS: Readonly<Record<RetargetMode, string>> = {
   geometric: 'Geometric',
   perceptual: 'Perceptual',
   blend: 'Blend',
+  regressed: 'Regressed',
 };
 
 const HINTS: Readonly<Record<RetargetMode, string>> = {
   geometric: 'Blendshapes drive the character’s controls directly.',
   perceptual: 'The character takes the pose from its expression database that best matches your expression and geometry.',
   blend: 'The matched pose, with your live jaw, eyelids and gaze on top.',
+  regressed: 'A network trained on the matched poses sets every control, continuously; your jaw, lids, brows and mouth corners where they move more.',
 };
 
 /** The mode after `mode` (the G shortcut). */

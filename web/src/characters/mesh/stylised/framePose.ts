@@ -9,7 +9,7 @@ import type { RigFrame } from '../../types';
 import { blinkFromEyeOpen } from '../blendshapeMorphs';
 import type { StylisedDesign } from './design';
 import { applyRigMapping, compileRigMapping, type CompiledRigMapping } from './rig';
-import { composeRetargetControls, type RoleIndex } from './retargetControls';
+import { composeRetargetControls, measuredControls, type RoleIndex } from './retargetControls';
 import type { RetargetMode } from '../../../rig/retargetPose';
 
 /** How far head pose moves the figure; damped and clamped so the head never leaves the panel. */
@@ -78,7 +78,7 @@ export class StylisedPoser {
     this.controls = new Float32Array(rig.controlNames.length);
     this.live = new Float32Array(rig.controlNames.length);
     this.jaw = rig.controlIndex[rig.roles.jaw];
-    this.roleIndex = { jaw: this.jaw, blinkL: rig.controlIndex[rig.roles.blinkL], blinkR: rig.controlIndex[rig.roles.blinkR] };
+    this.roleIndex = { jaw: this.jaw, blinkL: rig.controlIndex[rig.roles.blinkL], blinkR: rig.controlIndex[rig.roles.blinkR], measured: measuredControls(rig) };
   }
 
   pose(rig: RigFrame): StylisedFramePose {

@@ -12,6 +12,7 @@ import { FENNICK_DESIGN } from './fennickDesign';
 import { GRUMBOLD_DESIGN } from './grumboldDesign';
 import { PIP_DESIGN } from './pipDesign';
 import { StylisedPoser } from './framePose';
+import type { RetargetMode } from '../../../rig/retargetPose';
 import { StylisedFigure } from './stylisedFigure';
 import { headData, prepareHeadData, type StylisedHeadData } from './stylisedGeometry';
 
@@ -31,7 +32,7 @@ class StylisedCharacter implements Character {
   private readonly poser: StylisedPoser;
   /** The controls last drawn (debug state, the jaw attribute). */
   private readonly controls: Float32Array;
-  private retargetMode: 'geometric' | 'perceptual' | 'blend' = 'geometric';
+  private retargetMode: RetargetMode = 'geometric';
   private retargetEntry = -1;
   private retargetLabel = '';
   private readonly jaw: number;
