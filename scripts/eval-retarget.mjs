@@ -6,7 +6,9 @@
 // frame's geometric retarget (its blendshapes through the character's rig mapping) is rendered by
 // the same page, and training/characters/retarget_eval.py prints, per expression and overall, the
 // retrieval score (normalised rank: geometry only, expression only, DeepExpr) and the expression
-// fidelity of the geometric mapping and of perceptual retrieval.
+// fidelity of the geometric mapping, of perceptual retrieval and (seed 002, where the character
+// has a rig regressor) of regressed mode; the intensity agreement of each mode; and the jitter of
+// each whole recording run through the app's retarget step per mode.
 import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -60,12 +62,14 @@ const work = keep ?? fs.mkdtempSync(path.join(os.tmpdir(), 'mimic-retarget-'));
 try {
   const files = await analysesFor(media, { features: 'geometry', cnn: true }, log);
   fs.writeFileSync(path.join(work, 'analyses.json'), JSON.stringify(Object.fromEntries(media.map((m, i) => [m, files[i]]))));
-  py(['prepare', manifest, '--analyses', path.join(work, 'analyses.json'), '--out', path.join(work, 'queries.json')]);
+  py(['prepare', manifest, '--analyses', path.join(work, 'analyses.json'), '--out', path.join(work, 'queries.json'), '--sequences', path.join(work, 'sequences.json')]);
+  const { neutrals, recordings } = JSON.parse(fs.readFileSync(path.join(work, 'sequences.json'), 'utf8'));
   const queries = JSON.parse(fs.readFileSync(path.join(work, 'queries.json'), 'utf8'));
   log(`${queries.length} query frames`);
   // Every stylised character's database: the networks train on all of them, α and β are chosen on the others.
   await generateDatabases({ log });
   const geometric = path.join(work, 'geometric');
+  const scoreArgs = [];
   fs.rmSync(geometric, { recursive: true, force: true });
   fs.mkdirSync(geometric);
   const session = await openDatabasePage();
@@ -74,12 +78,42 @@ try {
       const rendered = await session.page.evaluate(([c, b]) => window.characterDb.geometric(c, b), [character, queries.slice(i, i + 40).map((q) => q.blendshapes)]);
       rendered.forEach((r, k) => fs.writeFileSync(path.join(geometric, `${String(i + k).padStart(5, '0')}.png`), Buffer.from(r.png, 'base64')));
     }
+    // Seed 002's regressed mode: each query through the rig regressor as the character composes it
+    // (none when the character has no regressor: npm run rig:train).
+    const regressed = path.join(work, 'regressed');
+    fs.rmSync(regressed, { recursive: true, force: true });
+    let hasRegressor = true;
+    for (let i = 0; i < queries.length && hasRegressor; ) {
+      const subject = queries[i].subject;
+      let j = i;
+      while (j < queries.length && j - i < 40 && queries[j].subject === subject) j++;
+      const frames = queries.slice(i, j).map((q) => ({ timestampMs: 0, eq5: q.eq5, expression: q.expression, blendshapes: q.blendshapes }));
+      const rendered = await session.page.evaluate(([c, n, f]) => window.characterDb.regressed(c, n, f), [character, neutrals[subject], frames]);
+      if (rendered === null) {
+        hasRegressor = false;
+        log(`${character} has no rig regressor: regressed mode is not scored (npm run rig:train makes one)`);
+        break;
+      }
+      fs.mkdirSync(regressed, { recursive: true });
+      rendered.forEach((r, k) => fs.writeFileSync(path.join(regressed, `${String(i + k).padStart(5, '0')}.png`), Buffer.from(r.png, 'base64')));
+      i = j;
+    }
+    if (hasRegressor) log(`${queries.length} regressed retargets rendered`);
+    // Whole recordings through the app's retarget step per mode, for the jitter.
+    const runs = {};
+    for (const mode of ['geometric', 'perceptual', ...(hasRegressor ? ['regressed'] : [])]) {
+      runs[mode] = [];
+      for (const rec of recordings) runs[mode].push(await session.page.evaluate(([c, m, n, f]) => window.characterDb.retargetSequence(c, m, n, f), [character, mode, rec.neutral, rec.frames]));
+    }
+    fs.writeFileSync(path.join(work, 'sequence_runs.json'), JSON.stringify(runs));
+    log(`${recordings.length} recordings run through ${Object.keys(runs).join(', ')}`);
     if (session.errors.length) throw new Error(`the database page failed: ${session.errors.join('; ')}`);
+    if (hasRegressor) scoreArgs.push('--regressed', regressed);
   } finally {
     await session.close();
   }
   log(`${queries.length} geometric retargets rendered`);
-  const out = py(['score', path.join(work, 'queries.json'), '--character', character, '--geometric', geometric, '--databases', DATABASE_DIR, ...(jsonOut ? ['--json', jsonOut] : [])], { stdio: ['ignore', 'pipe', 'inherit'] });
+  const out = py(['score', path.join(work, 'queries.json'), '--character', character, '--geometric', geometric, '--databases', DATABASE_DIR, '--sequences', path.join(work, 'sequence_runs.json'), ...scoreArgs, ...(jsonOut ? ['--json', jsonOut] : [])], { stdio: ['ignore', 'pipe', 'inherit'] });
   process.stdout.write(out);
 } catch (e) {
   fail(`eval:retarget: ${e.message ?? e}`, 1);

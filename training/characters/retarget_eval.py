@@ -9,7 +9,13 @@ The Node command (scripts/eval-retarget.mjs) runs three steps around the browser
         -> the query frames: every image row, every 5th frame of a video row's interval, with
            label, subject, eq. 5, cnn features and blendshapes (the browser then renders each
            query's geometric retarget, the blendshapes through the character's rig mapping)
-    python -m training.characters.retarget_eval score Q.json --character NAME --geometric DIR [--json OUT]
+    python -m training.characters.retarget_eval score Q.json --character NAME --geometric DIR \
+        [--regressed DIR] [--sequences S.json] [--json OUT]
+
+``prepare --sequences S.json`` also writes every video test recording whole (each frame with a face
+from its first labelled interval to its last, with the subject's neutral eq. 5) — the browser runs
+each through the app's retarget step per mode (rig regressor, One Euro, key transitions) for the
+jitter, and renders each query in regressed mode (seed 002) for its fidelity.
 
 Scoring (DESIGN §7; recognition/retrieval/metrics.py):
   * expression features: FC6 of the shared network (face-api's conv layers kept, FC layers trained
@@ -24,9 +30,15 @@ Scoring (DESIGN §7; recognition/retrieval/metrics.py):
     poses queried, through a shared network trained without it, against another's), never on
     human faces;
   * fidelity: the share of query frames whose retargeted character the character CNN reads as the
-    query's label — the render of the geometric mapping, and the database entry perceptual
+    query's label — the render of the geometric mapping, the database entry perceptual
     retrieval picks (the nearest by DeepExpr's φ among the key poses and the user's relabelled
-    entries, as the app retrieves: rig/retarget.ts).
+    entries, as the app retrieves: rig/retarget.ts), and the render of regressed mode;
+  * intensity agreement (seed 002 §5): per video recording and expression, the Pearson
+    correlation over its query frames of the human's probability of that expression (the decided
+    expression) and the character CNN's on the retargeted character; averaged over recordings,
+    then expressions;
+  * jitter: recognition.retrieval.transitions.jitter of the controls the character shows over each
+    whole recording, keyed by the decided expression (at rest, across swaps, peak across swaps).
 """
 
 from __future__ import annotations
@@ -153,6 +165,46 @@ def prepare(manifest_path: Path, analyses: dict[str, str]) -> list[dict]:
     return queries
 
 
+def subject_neutrals(queries: list[dict]) -> dict[str, list[float]]:
+    """Each subject's neutral eq. 5: the mean over its neutral query frames (as score measures them)."""
+    eq5 = {}
+    for q in queries:
+        if q["label"] == "neutral":
+            eq5.setdefault(q["subject"], []).append(q["eq5"])
+    return {s: np.mean(np.asarray(v, np.float64), axis=0).tolist() for s, v in eq5.items()}
+
+
+def sequences(manifest_path: Path, analyses: dict[str, str], queries: list[dict]) -> list[dict]:
+    """Every video test recording whole: its frames with a face and eq. 5 from the first labelled
+    interval's start to the last one's end, each with its time, eq. 5, decided expression,
+    blendshapes and the label of the interval it is in (None between intervals)."""
+    rows = canonical_rows(manifest_path)
+    subjects = {s.name: s for s in _manifest(manifest_path).subjects}
+    neutrals = subject_neutrals(queries)
+    out = []
+    for subject in sorted({r.subject for r in rows if r.media == "video"}):
+        decided_by_path = _expressions(subjects[subject], analyses)
+        for path in sorted({r.path for r in rows if r.subject == subject and r.media == "video"}, key=str):
+            spans = [r for r in rows if r.path == path and r.subject == subject]
+            start = min(r.start_s or 0.0 for r in spans)
+            end = max(r.end_s if r.end_s is not None else float("inf") for r in spans)
+            records = [json.loads(line) for line in Path(analyses[str(path)]).read_text().splitlines() if line.strip()]
+            decided = decided_by_path[str(path)]
+            frames = []
+            for i, x in enumerate(records):
+                t = x["timestampMs"] / 1000
+                f = x.get("features") or {}
+                if not start <= t < end or x.get("faceCount", 0) < 1 or f.get("eq5") is None or not x.get("blendshapes"):
+                    continue
+                e = decided[i]
+                label = next((r.label for r in spans if (r.start_s or 0.0) <= t < (r.end_s if r.end_s is not None else float("inf"))), None)
+                frames.append({"timestampMs": x["timestampMs"], "eq5": f["eq5"], "blendshapes": x["blendshapes"], "label": label,
+                               "expression": None if e is None or e.posterior is None else canonical_distribution(e.labels, e.posterior).tolist()})
+            if frames and subject in neutrals:
+                out.append({"source": str(spans[0].path_text), "subject": subject, "neutral": neutrals[subject], "frames": frames})
+    return out
+
+
 def _distributions(features: np.ndarray) -> np.ndarray:
     return np.stack([expression_distribution(f) for f in features])
 
@@ -252,12 +304,56 @@ def tuning_heads(character: str, dbs: dict, seed: int = 0, cache_dir: Path = DAT
     return {o: head_only([dbs[n] for n in names if n != o], seed=seed, cache_dir=cache_dir, log=log, relabels=relabels) for o in others}
 
 
-def score(queries: list[dict], character: str, geometric_dir: Path, root: Path = DATABASE_DIR, seed: int = 0, log=print,
-          data_dir: Path | None = None) -> dict:
-    """The report of one character; the networks train on the key poses and the user's relabels in
-    ``data_dir`` (default: the data folder)."""
+def _crops(folder: Path, n: int, what: str) -> np.ndarray:
     from PIL import Image
 
+    files = sorted(Path(folder).glob("*.png"))
+    if len(files) != n:
+        raise RetargetEvalError(f"{folder}: {len(files)} {what} renders for {n} queries")
+    return np.stack([np.asarray(Image.open(f).convert("RGB")) for f in files])
+
+
+def intensity_agreement(queries: list[dict], character_probs: np.ndarray) -> dict:
+    """Per expression, the Pearson r over each video recording's query frames between the human's
+    probability of it (the decided expression) and the character CNN's on the retargeted character,
+    averaged over recordings (those where both vary); ``overall`` is the mean over expressions."""
+    human = np.array([q["expression"] for q in queries], np.float64)
+    clips: dict[str, list[int]] = {}
+    for i, q in enumerate(queries):
+        if "@" in q["source"] and not q["source"].lower().rsplit("@", 1)[0].endswith((".png", ".jpg", ".jpeg")):
+            clips.setdefault(q["source"].rsplit("@", 1)[0], []).append(i)
+    per_label = {}
+    for k, lab in enumerate(CANONICAL_LABELS):
+        rs = []
+        for idx in clips.values():
+            h, c = human[idx, k], character_probs[idx, k]
+            if len(idx) > 2 and h.std() > 1e-9 and c.std() > 1e-9:
+                rs.append(float(np.corrcoef(h, c)[0, 1]))
+        if rs:
+            per_label[lab] = round(float(np.mean(rs)), 4)
+    return {"overall": round(float(np.mean(list(per_label.values()))), 4) if per_label else None, "per_label": per_label}
+
+
+def sequence_jitter(runs: list[dict]) -> dict | None:
+    """transitions.jitter of each recording's shown controls, averaged over recordings (None values skipped)."""
+    from recognition.retrieval.transitions import jitter
+
+    if not runs:
+        return None
+    parts = [jitter(r["controls"], r["keys"]) for r in runs]
+    out = {}
+    for key in ("at_rest", "across_swaps", "peak_across_swaps"):
+        v = [p[key] for p in parts if p[key] is not None]
+        out[key] = round(float(np.mean(v)), 5) if v else None
+    return out
+
+
+def score(queries: list[dict], character: str, geometric_dir: Path, root: Path = DATABASE_DIR, seed: int = 0, log=print,
+          data_dir: Path | None = None, regressed_dir: Path | None = None, sequence_runs: dict[str, list[dict]] | None = None) -> dict:
+    """The report of one character; the networks train on the key poses and the user's relabels in
+    ``data_dir`` (default: the data folder). ``regressed_dir`` holds the regressed-mode render of
+    every query (none: the character has no rig regressor); ``sequence_runs`` maps a mode to the
+    browser's run of every recording in it ({controls, keys} each)."""
     from .models import applied_relabels, character_networks
 
     names = database_names(root)
@@ -274,19 +370,17 @@ def score(queries: list[dict], character: str, geometric_dir: Path, root: Path =
     whole_idx = sides["fc6"][1]
     # What the app retrieves from (rig/retarget.ts createRetriever): key poses and the user's relabels, not network-only labels.
     trusted = (db.label_indices()[whole_idx] >= 0) | np.isin(whole_idx, list(relabels.get(character, {})))
-    reads = nets.read_crops(db.crops(whole_idx)).argmax(1)
-    entry_label = np.array([CANONICAL_LABELS[i] for i in reads])
+    entry_probs = nets.read_crops(db.crops(whole_idx))
+    entry_label = np.array([CANONICAL_LABELS[i] for i in entry_probs.argmax(1)])
 
     eq5 = np.array([q["eq5"] for q in queries], np.float64)
     subjects = sorted({q["subject"] for q in queries})
     neutral = {s: eq5[[i for i, q in enumerate(queries) if q["subject"] == s and q["label"] == "neutral"]].mean(0) for s in subjects}
     human_geo = np.stack([relative_geometry(eq5[i], neutral[q["subject"]]) for i, q in enumerate(queries)])
 
-    files = sorted(Path(geometric_dir).glob("*.png"))
-    if len(files) != len(queries):
-        raise RetargetEvalError(f"{geometric_dir}: {len(files)} geometric renders for {len(queries)} queries")
-    geometric_crops = np.stack([np.asarray(Image.open(f).convert("RGB")) for f in files])
-    geometric_reads = np.array([CANONICAL_LABELS[i] for i in nets.read_crops(geometric_crops).argmax(1)])
+    geometric_probs = nets.read_crops(_crops(geometric_dir, len(queries), "geometric"))
+    geometric_reads = np.array([CANONICAL_LABELS[i] for i in geometric_probs.argmax(1)])
+    regressed_probs = nets.read_crops(_crops(regressed_dir, len(queries), "regressed")) if regressed_dir else None
 
     others = [dbs[n] for n in names if n != character]
     heads = tuning_heads(character, dbs, seed=seed, cache_dir=root / "networks", relabels=relabels, log=log)
@@ -301,6 +395,22 @@ def score(queries: list[dict], character: str, geometric_dir: Path, root: Path =
         rows = _rows(queries, keys, whole, whole_idx, human_expr, human_geo, alpha, beta, entry_label, geometric_reads, character, trusted)
         results[kind] = {"alpha": alpha, "beta": beta, "alpha_tuning": tuning, **_summaries(rows)}
     main = results["decision"]
+    # Seed 002's mode beside seed 001's, for the app's (decision) packs.
+    fid_reg = None
+    if regressed_probs is not None:
+        hit = np.array([CANONICAL_LABELS[i] for i in regressed_probs.argmax(1)]) == np.array([q["label"] for q in queries])
+        fid_reg = round(float(hit.mean()), 4)
+        main["overall"]["fidelity"]["regressed"] = fid_reg
+        for lab, summary in main["per_label"].items():
+            summary["fidelity"]["regressed"] = round(float(hit[[q["label"] == lab for q in queries]].mean()), 4)
+    picked = whole_idx.searchsorted(np.array(main["entries"]))
+    modes = {"geometric": geometric_probs, "perceptual": entry_probs[picked], **({"regressed": regressed_probs} if regressed_probs is not None else {})}
+    agreement = {m: intensity_agreement(queries, p) for m, p in modes.items()}
+    main["overall"]["intensity_agreement"] = {m: a["overall"] for m, a in agreement.items()}
+    for lab, summary in main["per_label"].items():
+        summary["intensity_agreement"] = {m: a["per_label"].get(lab) for m, a in agreement.items()}
+    if sequence_runs:
+        main["overall"]["jitter"] = {m: sequence_jitter(runs) for m, runs in sequence_runs.items()}
     calibrated = sorted({q["subject"] for q in queries if q.get("calibrated")})
     return {"character": character, "expression_feature": "decision", **main, "subjects": subjects, "calibrated_subjects": calibrated,
             "variants": {k: v for k, v in results.items() if k != "decision"}}
@@ -343,17 +453,29 @@ def _summaries(rows: list[dict]) -> dict:
 
 def print_report(r: dict, out=sys.stdout) -> None:
     _print_table(r, r["character"], r["expression_feature"], r["subjects"], out)
+    o = r["overall"]
+    modes = [m for m in ("geometric", "perceptual", "regressed") if m in o.get("intensity_agreement", {})]
+    if "regressed" not in o["fidelity"]:
+        print(f"(no rig regressor for {r['character']}: regressed mode not scored; npm run rig:train makes one)", file=out)
+    print("\nintensity agreement (r, higher is better): " + ", ".join(f"{m} {_fmt(o['intensity_agreement'][m])}" for m in modes), file=out)
+    for m, j in (o.get("jitter") or {}).items():
+        if j:
+            print(f"jitter {m:<10}  at rest {_fmt(j['at_rest'], 4)}  across swaps {_fmt(j['across_swaps'], 4)}  peak across swaps {_fmt(j['peak_across_swaps'], 4)}", file=out)
     for kind, v in r["variants"].items():
         _print_table(v, r["character"], kind, r["subjects"], out)
+
+
+def _fmt(v, digits: int = 3) -> str:
+    return "—" if v is None else f"{v:.{digits}f}"
 
 
 def _print_table(r: dict, character: str, kind: str, subjects: list[str], out) -> None:
     print(f"\n{character}, expression feature {kind}: α {r['alpha']}, β {r['beta']} (chosen on the other characters); subjects {', '.join(subjects)}", file=out)
     print(f"{'expression':<10}{'frames':>7}   retrieval score (lower is better)       fidelity", file=out)
-    print(f"{'':<10}{'':>7}   {'geometric':>9} {'expression':>10} {'deepexpr':>9}   {'geometric':>9} {'perceptual':>10}", file=out)
+    print(f"{'':<10}{'':>7}   {'geometric':>9} {'expression':>10} {'deepexpr':>9}   {'geometric':>9} {'perceptual':>10} {'regressed':>9}", file=out)
     for lab, s in [*r["per_label"].items(), ("overall", r["overall"])]:
         rs, fd = s["retrieval_score"], s["fidelity"]
-        print(f"{lab:<10}{s['frames']:>7}   {rs['geometric']:>9.3f} {rs['expression']:>10.3f} {rs['deepexpr']:>9.3f}   {fd['geometric']:>9.3f} {fd['perceptual']:>10.3f}", file=out)
+        print(f"{lab:<10}{s['frames']:>7}   {rs['geometric']:>9.3f} {rs['expression']:>10.3f} {rs['deepexpr']:>9.3f}   {fd['geometric']:>9.3f} {fd['perceptual']:>10.3f} {_fmt(fd.get('regressed')):>9}", file=out)
 
 
 def main(argv=None) -> int:
@@ -365,22 +487,30 @@ def main(argv=None) -> int:
     b.add_argument("manifest", type=Path)
     b.add_argument("--analyses", type=Path, required=True)
     b.add_argument("--out", type=Path, required=True)
+    b.add_argument("--sequences", type=Path, default=None, help="also write every video recording whole here (for jitter)")
     c = sub.add_parser("score")
     c.add_argument("queries", type=Path)
     c.add_argument("--character", required=True)
     c.add_argument("--geometric", type=Path, required=True)
     c.add_argument("--databases", type=Path, default=DATABASE_DIR)
     c.add_argument("--json", type=Path, default=None)
+    c.add_argument("--regressed", type=Path, default=None, help="folder of each query's regressed-mode render")
+    c.add_argument("--sequences", type=Path, default=None, help="the browser's runs of each recording per mode (JSON)")
     c.add_argument("--data-dir", type=Path, default=None, help="data folder holding the user's relabels (default: MIMIC_DATA_DIR or data)")
     args = p.parse_args(argv)
     try:
         if args.step == "plan":
             print(json.dumps(plan(args.manifest)))
         elif args.step == "prepare":
-            args.out.write_text(json.dumps(prepare(args.manifest, json.loads(args.analyses.read_text()))))
+            analyses = json.loads(args.analyses.read_text())
+            queries = prepare(args.manifest, analyses)
+            args.out.write_text(json.dumps(queries))
+            if args.sequences:
+                args.sequences.write_text(json.dumps({"neutrals": subject_neutrals(queries), "recordings": sequences(args.manifest, analyses, queries)}))
         else:
             r = score(json.loads(args.queries.read_text()), args.character, args.geometric, root=args.databases, log=lambda s: print(s, file=sys.stderr),
-                      data_dir=args.data_dir)
+                      data_dir=args.data_dir, regressed_dir=args.regressed,
+                      sequence_runs=json.loads(args.sequences.read_text()) if args.sequences else None)
             print_report(r)
             if args.json:
                 args.json.parent.mkdir(parents=True, exist_ok=True)

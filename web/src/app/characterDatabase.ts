@@ -17,6 +17,11 @@ import { STYLISED_LANDMARK_INDICES } from '../characters/mesh/stylised/landmarks
 import { STYLISED_DESIGNS } from '../characters/mesh/stylised/stylisedCharacter';
 import { buildHeadData } from '../characters/mesh/stylised/stylisedGeometry';
 import { applyRigMapping, compileRigMapping, type StylisedRig } from '../characters/mesh/stylised/rig';
+import { regressedFrame, retargetSequence, type EvalCharacter, type EvalFrame, type EvalSequence } from '../characters/mesh/stylised/retargetEval';
+import { createRetriever, type RetargetMode } from '../rig/retarget';
+import { fetchRetargetPack } from '../rig/retargetPack';
+import { fetchRigRegressor } from '../rig/regressorFetch';
+import { CHARACTER_PACKS_BASE } from '../models/manifest';
 import { CONTROLLABLE_CUTOUTS } from '../characters/cutout';
 import { CutoutDatabaseRenderer, DATABASE_CUTOUT_IDS, cutoutRenderSize } from '../characters/cutout/continuous/databaseRenderer';
 import type { StylisedDesign } from '../characters/mesh/stylised/design';
@@ -141,6 +146,29 @@ export interface CharacterDatabasePage {
    * rest like neutral(): what `npm run eval:retarget` compares perceptual retrieval against.
    */
   geometric(id: string, blendshapes: readonly Readonly<Record<string, number>>[]): Promise<RenderedEntry[]>;
+  /**
+   * Performer frames retargeted in regressed mode (seed 002), unsmoothed, rendered at rest: null
+   * when the character has no rig regressor. `neutral` is the performer's neutral eq. 5.
+   */
+  regressed(id: string, neutral: readonly number[], frames: readonly EvalFrame[]): Promise<RenderedEntry[] | null>;
+  /** A recording frame by frame in a retarget mode, as the live character shows it (controls and decided keys). */
+  retargetSequence(id: string, mode: RetargetMode, neutral: readonly number[], frames: readonly EvalFrame[]): Promise<EvalSequence>;
+}
+
+/** Packs and regressors as the app serves them (a mesh character with a pack only). */
+const evalCharacters = new Map<string, Promise<EvalCharacter>>();
+function evalCharacter(id: string): Promise<EvalCharacter> {
+  let p = evalCharacters.get(id);
+  if (!p) {
+    const rig = characterOf(id).rig;
+    p = fetchRetargetPack(CHARACTER_PACKS_BASE, id, rig.controlNames).then(async (pack) => ({
+      rig: rig as EvalCharacter['rig'],
+      retriever: createRetriever(pack),
+      regressor: await fetchRigRegressor(CHARACTER_PACKS_BASE, id, rig.controlNames, pack.meta.binary.sha256),
+    }));
+    evalCharacters.set(id, p);
+  }
+  return p;
 }
 
 const page: CharacterDatabasePage = {
@@ -167,6 +195,18 @@ const page: CharacterDatabasePage = {
     for (const bs of blendshapes) out.push(await renderEntry(id, { ...REST, controls: Array.from(applyRigMapping(mapping, bs, controls)) }));
     return out;
   },
+  regressed: async (id, neutral, frames) => {
+    const c = await evalCharacter(id);
+    if (!c.regressor) return null;
+    const out: RenderedEntry[] = [];
+    for (const f of frames) {
+      const controls = regressedFrame(c, neutral, f);
+      if (!controls) throw new Error(`${id}: regressed mode gave no pose for a frame at ${f.timestampMs} ms`);
+      out.push(await renderEntry(id, { ...REST, controls }));
+    }
+    return out;
+  },
+  retargetSequence: async (id, mode, neutral, frames) => retargetSequence(await evalCharacter(id), mode, neutral, frames),
 };
 
 declare global {
