@@ -6,6 +6,7 @@ real recogniser; tests pass their own (slow, failing, never-ending) to exercise 
 
 from __future__ import annotations
 
+import asyncio
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager, closing
@@ -14,6 +15,7 @@ from fastapi import FastAPI
 from starlette.middleware.gzip import DEFAULT_EXCLUDED_CONTENT_TYPES, GZipMiddleware
 
 from server import __version__, db
+from server import takes as take_store
 from server.access import Access, AccessMiddleware
 from server.api import create_api
 from server.headers import SecurityHeadersMiddleware
@@ -31,6 +33,25 @@ GZIP_LEVEL = 6  # measured: level 9 costs ~2x the CPU for <1% smaller JS
 # Measured on the 11 MB MediaPipe WASM: gzip takes ~0.55 s per request for a 3.4x saving, far more
 # than sending it raw over loopback costs; the .task bundle is already a zip (0.89 ratio).
 GZIP_EXCLUDED_TYPES = (*DEFAULT_EXCLUDED_CONTENT_TYPES, "application/wasm", "application/octet-stream")
+
+
+async def _recover_recordings(settings: Settings) -> None:
+    """Close interrupted recordings as "recovered" in the background, so no GET changes data.
+
+    A recording is interrupted once RECORDING_STALE_S pass without an append (the tab closed, the
+    browser crashed); checking every RECOVERY_POLL_S costs one indexed query when none is open.
+    """
+
+    def once() -> None:
+        with closing(db.connect(settings.db_path)) as conn:
+            take_store.recover_stale(conn, settings.data_dir)
+
+    while True:
+        try:
+            await asyncio.to_thread(once)
+        except Exception as exc:  # a full disk, a locked database: tried again next time
+            log_event(log, "recovering interrupted recordings failed", logging.WARNING, error=str(exc))
+        await asyncio.sleep(take_store.RECOVERY_POLL_S)
 
 
 def create_app(settings: Settings, training_function: TrainingFunction = DEFAULT_TRAINING_FUNCTION) -> FastAPI:
@@ -62,10 +83,12 @@ def create_app(settings: Settings, training_function: TrainingFunction = DEFAULT
             interrupted_jobs=interrupted,
             swept_files=len(swept) + len(swept_face),
         )
+        recovery = asyncio.create_task(_recover_recordings(settings))
         try:
             # Lifespan state is copied into every request's scope, the mounted /api app included.
             yield {"settings": settings, "db_path": settings.db_path, "jobs": jobs}
         finally:
+            recovery.cancel()
             jobs.close()
         log_event(log, "mimic stopped")
 

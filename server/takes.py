@@ -49,6 +49,8 @@ FRAMES_FILE = "frames.ndjson"
 VIDEO_FILE = "video"
 # A recording appends every second; one silent for this long was interrupted.
 RECORDING_STALE_S = 15.0
+#: How often the server looks for recordings gone stale (server/app.py _recover_recordings).
+RECOVERY_POLL_S = 1.0
 DEFAULT_FPS = 30.0
 NEUTRAL = "neutral"
 DECIMALS = 5  # web/src/takes/format.ts TAKE_DECIMALS

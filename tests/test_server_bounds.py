@@ -446,3 +446,10 @@ def test_the_name_given_for_an_imported_set_follows_the_name_rules(client, setti
     assert everything(client, settings) == before
     ok = client.post("/api/sets/import", params={"name": "  mine  "}, json=export_doc)
     assert ok.status_code == 201 and ok.json()["name"] == "mine"
+
+
+def test_a_number_too_long_for_the_json_reader_says_so(client):
+    before = client.get("/api/sets").json()
+    res = client.post("/api/sets", content=b'{"name": "x", "n": ' + b"9" * 5000 + b"}", headers={"content-type": "application/json"})
+    assert res.status_code == 422 and "number too long" in res.json()["detail"], res.text
+    assert client.get("/api/sets").json() == before

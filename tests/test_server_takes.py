@@ -5,6 +5,7 @@ nothing stored changed, and a crash mid-append losing only the chunk being writt
 from __future__ import annotations
 
 import copy
+import time
 import json
 
 import pytest
@@ -19,6 +20,17 @@ FRAME_MS = 33.333
 
 
 TEMPLATE = vector_take()
+
+
+def until(check, timeout_s: float = 15.0):
+    """Poll ``check`` until it returns something truthy (the server's background recovery runs every RECOVERY_POLL_S)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        got = check()
+        if got:
+            return got
+        assert time.monotonic() < deadline, "the server did not recover the interrupted recording in time"
+        time.sleep(0.05)
 
 
 def frames(start: int, n: int, label: str = "neutral") -> list[dict]:
@@ -289,10 +301,10 @@ def test_a_half_written_chunk_is_dropped_and_earlier_frames_survive(client, sett
         f.write(good.splitlines(keepends=True)[0] + b'{"tMs":2000.0,"face":tr')
     assert len(client.get(f"/api/takes/{take['id']}").json()["frames"]) == 60
 
-    # The browser is gone: after a while the take is closed with the frames that were saved.
+    # The browser is gone: after a while the server closes the take with the frames that were saved.
     monkeypatch.setattr(store, "RECORDING_STALE_S", 0.0)
-    listed = client.get("/api/takes").json()[0]
-    assert listed["status"] == "recovered" and listed["frameCount"] == 60 and listed["trackOrigin"] == "live"
+    listed = until(lambda: next((t for t in client.get("/api/takes").json() if t["status"] == "recovered"), None))
+    assert listed["frameCount"] == 60 and listed["trackOrigin"] == "live"
     whole = client.get(f"/api/takes/{take['id']}").json()
     assert [f["tMs"] for f in whole["frames"]] == [round(i * FRAME_MS, 3) for i in range(60)]
     assert whole["durationMs"] == pytest.approx(60 * FRAME_MS, abs=0.01)
@@ -330,7 +342,7 @@ def test_a_resent_chunk_after_an_unacknowledged_write_is_stored_once(client, set
 def test_an_interrupted_recording_without_frames_is_recovered_but_not_exportable(client, monkeypatch):
     take = start_take(client)
     monkeypatch.setattr(store, "RECORDING_STALE_S", 0.0)
-    assert client.get("/api/takes").json()[0]["status"] == "recovered"
+    until(lambda: client.get("/api/takes").json()[0]["status"] == "recovered")
     res = client.get(f"/api/takes/{take['id']}/export.json")
     assert res.status_code == 409 and "has no frames" in res.json()["detail"]
 
@@ -340,9 +352,10 @@ def test_a_take_killed_before_its_header_was_written_is_dropped_and_the_list_sti
     lost = start_take(client)
     # The kill: the row was committed, take.json never written, create_take never answered.
     (settings.data_dir / "takes" / str(lost["id"]) / store.HEADER_FILE).unlink()
+    # Until the recovery sees it, reading it says what happened instead of failing.
+    early = client.get(f"/api/takes/{lost['id']}")
+    assert early.status_code == 404 and "never completely created" in early.json()["detail"]
     monkeypatch.setattr(store, "RECORDING_STALE_S", 0.0)
-    listed = client.get("/api/takes")
-    assert listed.status_code == 200
-    assert [t["id"] for t in listed.json()] == [kept]
+    until(lambda: [t["id"] for t in client.get("/api/takes").json()] == [kept])
     assert client.get(f"/api/takes/{lost['id']}").status_code == 404
     assert client.get(f"/api/takes/{kept}").json()["frames"]

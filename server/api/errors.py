@@ -66,7 +66,8 @@ _UNPARSABLE_BODY = "There was an error parsing the body"
 async def http_error_handler(request: Request, exc: StarletteHTTPException):
     """FastAPI's handler, except that an undecodable body is a 422 saying so, like invalid JSON."""
     if exc.status_code == 400 and exc.detail == _UNPARSABLE_BODY:
-        detail = "request body is not valid JSON (not UTF-8 text)"
+        # Python's JSON reader also ends here for an integer over 4300 digits (int parsing's limit).
+        detail = "request body is not valid JSON (not UTF-8 text, or a number too long to read)"
         if request.url.path.endswith(IMPORT_PATH_SUFFIX):
             detail = f"import file is not a valid Mimic expression-set export: {detail}"
         return JSONResponse({"detail": detail}, status_code=422)

@@ -182,9 +182,8 @@ def _drop(db: sqlite3.Connection, data_dir, take_id: int) -> None:
 
 
 @router.get("/takes", response_model=list[TakeSummary])
-def list_takes(db: Db, settings: AppSettings) -> list[TakeSummary]:
-    """Every take, newest first; interrupted recordings are closed as "recovered" first."""
-    store.recover_stale(db, settings.data_dir)
+def list_takes(db: Db) -> list[TakeSummary]:
+    """Every take, newest first (the server closes interrupted recordings as "recovered" in the background)."""
     return [_summary(r) for r in rows.newest_first(db)]
 
 
@@ -266,9 +265,10 @@ def finish_take(take_id: TakeId, body: TakeFinish, db: Db, settings: AppSettings
 
 def _take_text(db: sqlite3.Connection, settings, take_id: int, with_id: bool) -> tuple[sqlite3.Row, bytes]:
     row = _take_row(db, take_id)
-    if store.is_stale(row):
-        store.recover_stale(db, settings.data_dir)
-        row = _take_row(db, take_id)
+    if not (store.take_folder(settings.data_dir, take_id) / store.HEADER_FILE).is_file():
+        # The server stopped between creating the row and writing its header: nobody was told the
+        # take exists, and the background recovery removes it once it is stale.
+        raise HTTPException(404, f"take {take_id} was never completely created (the server stopped while starting it)")
     if row["frame_count"] == 0:
         raise HTTPException(409, f"take {take_id} has no frames (the recording stopped before its first second was saved); delete it")
     # A take still recording gets the duration and track its frames give so far (not stored).

@@ -580,7 +580,7 @@ export interface paths {
         };
         /**
          * List Takes
-         * @description Every take, newest first; interrupted recordings are closed as "recovered" first.
+         * @description Every take, newest first (the server closes interrupted recordings as "recovered" in the background).
          */
         get: operations["listTakes"];
         put?: never;
