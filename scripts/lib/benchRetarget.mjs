@@ -1,12 +1,14 @@
 // `npm run bench -- --retarget [--character pip] [--seconds 12] [--json FILE]`: what perceptual
 // retargeting (seed 001) costs. The generated performance plays on the fake webcam into the live page
 // with a stylised mesh character; phases alternate landmarker-only, the character in geometric mode,
-// and in perceptual mode (round by round, one page, so load drift hits each alike). Reports the
+// in perceptual mode and in regressed mode (seed 002's rig regressor; round by round, one page, so
+// load drift hits each alike). Reports the
 // retrieval in the tracking worker (retargetMs) and the shared expression network in the canonical
 // worker (expressionMs), median / p95, against the issue's bar (feature + retrieval ≤ 2 ms median),
 // and full-pipeline throughput with the perceptual character against landmarker-only (≥ 0.95),
 // with the landmarker's own time per frame, the main thread's drawing and the cores each kind of Chromium
-// process used beside it (what the gap is made of: software WebGL draws in the GPU process).
+// process used beside it (what the gap is made of: software WebGL draws in the GPU process); and for
+// regressed mode its retarget stage (retrieval + regressor, ≤ 2 ms) and throughput ratio (≥ 0.9).
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -15,7 +17,8 @@ import { ROOT, run, setupApp } from './setup.mjs';
 import { startAppServer } from './appServer.mjs';
 import { chromiumCpuSeconds, coresBetween } from './processCpu.mjs';
 
-const BAR = { featureAndRetrievalMedianMs: 2, throughputRatio: 0.95 };
+// Issue 13's bars (seed 001) and issue 14's for the light regressor (seed 002; PnP is not in the rig yet).
+const BAR = { featureAndRetrievalMedianMs: 2, throughputRatio: 0.95, regressedMedianMs: 2, regressedThroughputRatio: 0.9 };
 
 export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds = 3, character = 'pip' } = {}) {
   setupApp({ profile: 'test' });
@@ -55,7 +58,8 @@ export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds 
       return { pipeline, mode, shown, cores, ...stats };
     };
     await sleep(2000);
-    const plan = [['landmarksOnly', 'geometric'], ['full', 'geometric'], ['full', 'perceptual']];
+    // Regressed (seed 002) runs retrieval, then the rig regressor, in the same retarget stage.
+    const plan = [['landmarksOnly', 'geometric'], ['full', 'geometric'], ['full', 'perceptual'], ['full', 'regressed']];
     const phases = [];
     for (let round = 0; round < rounds; round++) for (const [p, m] of plan) phases.push(await phase(p, m));
     await setMode('geometric');
@@ -71,6 +75,7 @@ export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds 
     const geo = pick('full', 'geometric');
     const per = pick('full', 'perceptual');
     const retrieval = pooled(per, 'retarget');
+    const reg = pick('full', 'regressed');
     const feature = pooled(per, 'expression');
     const meta = JSON.parse(fs.readFileSync(path.join(ROOT, 'models', 'characters', `${character}.pack.json`), 'utf8'));
     const report = {
@@ -98,17 +103,27 @@ export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds 
       geometricRatio: fps(geo) / lo,
       perceptualRatio: fps(per) / lo,
       shownModes: [...new Set(per.map((p) => p.shown))],
+      regressed: {
+        retargetMs: pooled(reg, 'retarget'),
+        worker: pooled(reg, 'worker'),
+        fps: fps(reg),
+        ratio: fps(reg) / lo,
+        shownModes: [...new Set(reg.map((p) => p.shown))],
+      },
       phases: phases.map((p) => ({ pipeline: p.pipeline, mode: p.mode, shown: p.shown, fps: p.fps, framesProcessed: p.framesProcessed, droppedFrames: p.droppedFrames })),
       pageErrors: errors,
     };
     report.meetsLatencyBar = report.featureAndRetrievalMedianMs <= BAR.featureAndRetrievalMedianMs;
     report.meetsThroughputBar = report.perceptualRatio >= BAR.throughputRatio;
+    report.regressed.meetsLatencyBar = (report.regressed.retargetMs?.medianMs ?? Infinity) <= BAR.regressedMedianMs;
+    report.regressed.meetsThroughputBar = report.regressed.ratio >= BAR.regressedThroughputRatio;
     const num = (v) => (Number.isFinite(v) ? v.toFixed(3) : 'n/a').padStart(9);
     const row = (name, s) => console.log(`${name.padEnd(52)}${s ? `${num(s.medianMs)}${num(s.p95Ms)}   ${s.frames}` : '      n/a'}`);
     console.log(`\nPerceptual retargeting benchmark — ${character} (${meta.entries} entries, α ${meta.alpha}, β ${meta.beta}), generated performance on the fake webcam`);
     console.log(`${os.cpus().length} CPUs, load average ${os.loadavg().map((x) => x.toFixed(1)).join(' ')}`);
     console.log(`${''.padEnd(52)}${'median ms'.padStart(9)}${'p95 ms'.padStart(9)}   frames`);
     row('retrieval in the tracking worker (retargetMs)', retrieval);
+    row('retrieval + rig regressor, regressed (retargetMs)', report.regressed.retargetMs);
     row('shared expression network, canonical worker', feature);
     row('tracking worker per frame, geometric', report.worker.geometric);
     row('tracking worker per frame, perceptual', report.worker.perceptual);
@@ -122,6 +137,8 @@ export async function benchRetarget({ phaseSeconds = 12, jsonOut = null, rounds 
     console.log(`\nfeature + retrieval ${report.featureAndRetrievalMedianMs.toFixed(3)} ms median   ${report.meetsLatencyBar ? 'PASS' : 'FAIL'} (≤ ${BAR.featureAndRetrievalMedianMs} ms)`);
     console.log(`landmarker-only ${lo.toFixed(2)} fps; full + ${character} geometric ${report.geometricFps.toFixed(2)} fps (ratio ${report.geometricRatio.toFixed(3)}); perceptual ${report.perceptualFps.toFixed(2)} fps (ratio ${report.perceptualRatio.toFixed(3)})   ${report.meetsThroughputBar ? 'PASS' : 'FAIL'} (≥ ${BAR.throughputRatio})`);
     console.log(`the character showed: ${report.shownModes.join(', ')} in the perceptual phases`);
+    const r = report.regressed;
+    console.log(`regressed (seed 002): retrieval + regressor ${num(r.retargetMs?.medianMs ?? NaN).trim()} ms median   ${r.meetsLatencyBar ? 'PASS' : 'FAIL'} (≤ ${BAR.regressedMedianMs} ms); ${r.fps.toFixed(2)} fps (ratio ${r.ratio.toFixed(3)})   ${r.meetsThroughputBar ? 'PASS' : 'FAIL'} (≥ ${BAR.regressedThroughputRatio}); showed ${r.shownModes.join(', ')}`);
     if (errors.length) console.log(`page errors: ${errors.join('; ')}`);
     if (jsonOut) {
       fs.writeFileSync(jsonOut, `${JSON.stringify(report, null, 2)}\n`);
