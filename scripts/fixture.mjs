@@ -16,6 +16,7 @@ const jobs = [
   ['training.fixtures.takes', ['--out', path.join(ROOT, '.cache', 'fixtures', 'performers'), ...extra]],
   ['training.fixtures.stills', ['--out', path.join(ROOT, '.cache', 'fixtures', 'stills')]],
   ['training.fixtures.canonical', ['--out', path.join(ROOT, '.cache', 'fixtures', 'canonical')]],
+  ['training.fixtures.cremad', ['--out', path.join(ROOT, '.cache', 'fixtures', 'cremad')]],
 ];
 for (const [mod, args] of jobs) {
   // Output is inherited: progress lines and, at the end, one output path per line.
