@@ -69,6 +69,8 @@ def create_app(settings: Settings, training_function: TrainingFunction = DEFAULT
         version = db.migrate(settings.db_path)
         with closing(db.connect(settings.db_path)) as conn:
             interrupted = JobRunner.fail_interrupted(conn)
+            # Before the first request: takes the last run left half-created go now, stale ones close.
+            take_store.recover_stale(conn, settings.data_dir, starting=True)
             swept = sweep_leftovers(settings.data_dir, conn)
             swept_face = sweep_face_data(settings.data_dir, conn)
         jobs = JobRunner(settings.data_dir, settings.db_path, training_function, settings.training_workers)

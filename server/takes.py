@@ -228,13 +228,18 @@ def finalize_from_frames(data_dir: Path, row: sqlite3.Row) -> dict[str, Any]:
     return header
 
 
-def recover_stale(conn: sqlite3.Connection, data_dir: Path) -> list[int]:
-    """Mark every interrupted recording "recovered", with what its saved frames say; returns their ids."""
+def recover_stale(conn: sqlite3.Connection, data_dir: Path, starting: bool = False) -> list[int]:
+    """Mark every interrupted recording "recovered", with what its saved frames say; returns their ids.
+
+    ``starting``: the server has just started, so no request of the previous run is in flight and a
+    recording without its header is removed at once (otherwise once it is stale).
+    """
     recovered = []
     for row in rows.recording(conn):
-        if not is_stale(row):
+        headerless = not (take_folder(data_dir, row["id"]) / HEADER_FILE).is_file()
+        if not is_stale(row) and not (starting and headerless):
             continue
-        if not (take_folder(data_dir, row["id"]) / HEADER_FILE).is_file():
+        if headerless:
             # Killed between inserting the row and writing its header: create_take never answered,
             # so no client holds this take and no frame was acknowledged. Without this, every later
             # listing failed reading the missing header (found by the soak suite).

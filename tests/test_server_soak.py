@@ -21,4 +21,7 @@ def test_short_soak_loses_nothing_acknowledged(tmp_path):
     assert summary["integrity_check"] == "ok" and summary["integrity_after_kills"] == "ok", text
     # It did verify something: the sessions ran, recorded takes and got frames acknowledged.
     assert summary["items"]["frames"]["checked"] > 0 and summary["items"]["sets"]["checked"] == 6, text
-    assert "client crashed" not in summary["unexpected"], text
+    # Every answer was one the server should give (2xx, or a refusal the clients expect: the session
+    # expired by a restart, a job already queued, …): no 500 and no crashed client.
+    assert summary["unexpected"] == {}, text
+    assert summary["ok"], text

@@ -359,3 +359,13 @@ def test_a_take_killed_before_its_header_was_written_is_dropped_and_the_list_sti
     until(lambda: [t["id"] for t in client.get("/api/takes").json()] == [kept])
     assert client.get(f"/api/takes/{lost['id']}").status_code == 404
     assert client.get(f"/api/takes/{kept}").json()["frames"]
+
+
+def test_after_a_restart_a_take_without_its_header_is_gone_at_once(settings):
+    with api_client(create_app(settings)) as client:
+        kept = record(client, 1)
+        lost = start_take(client)
+    (settings.data_dir / "takes" / str(lost["id"]) / store.HEADER_FILE).unlink()
+    # A new launch: no request of the old one is in flight, so the half-created take is not waited for.
+    with api_client(create_app(settings)) as client:
+        until(lambda: [t["id"] for t in client.get("/api/takes").json()] == [kept])
