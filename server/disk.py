@@ -68,6 +68,16 @@ def check_space(data_dir: Path, margin: int, needed: int = 0) -> None:
         raise DiskFull(free, needed, margin)
 
 
+#: A write that waited the whole busy timeout (server/db.py BUSY_TIMEOUT_MS) for the write lock.
+BUSY_STATUS = 503
+BUSY_RETRY_S = 2
+
+
+def is_database_busy(exc: BaseException | None) -> bool:
+    """True for SQLite's "database is locked": another write held the lock past the busy timeout."""
+    return isinstance(exc, sqlite3.OperationalError) and (getattr(exc, "sqlite_errorcode", 0) or 0) & 0xFF == sqlite3.SQLITE_BUSY
+
+
 def is_disk_full(exc: BaseException | None) -> bool:
     """True for an error that means the disk (or the user's quota) is full, also when it caused another error."""
     if isinstance(exc, BaseExceptionGroup):
@@ -126,7 +136,15 @@ class DiskSpaceMiddleware:
         try:
             await self.app(scope, receive, tracking_send)
         except Exception as exc:
-            if started or not is_disk_full(exc):
+            if started:
+                raise
+            if is_database_busy(exc):
+                # Many writes at once on a slow disk (each append fsyncs under the lock): nothing was
+                # written, so the client may simply send it again.
+                detail = "the database is busy with other writes (waited 5 s for it); nothing was changed, retry in a moment"
+                await JSONResponse({"detail": detail}, status_code=BUSY_STATUS, headers={"Retry-After": str(BUSY_RETRY_S)})(scope, receive, send)
+                return
+            if not is_disk_full(exc):
                 raise
             detail = disk_full_message(free_bytes(settings.data_dir))
             await JSONResponse({"detail": detail}, status_code=STATUS)(scope, receive, send)

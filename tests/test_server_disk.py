@@ -174,3 +174,27 @@ def test_an_import_larger_than_the_space_left_is_refused_before_it_is_read(tmp_p
         small = c.post("/api/takes/import", content=TAKE_TEXT.encode(), headers=JSON)  # ~50 KB fits
         assert small.status_code == 201, small.text
         assert c.get("/api/health").json()["status"] == "ok"
+
+
+def test_a_write_that_waits_out_the_busy_timeout_is_a_503_to_retry_and_changes_nothing(settings, monkeypatch):
+    import sqlite3
+
+    from server import db as dbm
+    from server.app import create_app
+    from tests.server_kit import api_client
+
+    monkeypatch.setattr(dbm, "BUSY_TIMEOUT_MS", 100)
+    with api_client(create_app(settings)) as client:
+        before = client.get("/api/sets").json()
+        # Another writer holds the lock (a worker process, a long append on a slow disk).
+        other = sqlite3.connect(settings.db_path, isolation_level=None)
+        other.execute("BEGIN IMMEDIATE")
+        try:
+            res = client.post("/api/sets", json={"name": "while busy"})
+        finally:
+            other.execute("ROLLBACK")
+            other.close()
+        assert res.status_code == 503 and res.headers["retry-after"] == "2"
+        assert "busy" in res.json()["detail"] and "retry" in res.json()["detail"]
+        assert client.get("/api/sets").json() == before
+        assert client.post("/api/sets", json={"name": "while busy"}).status_code == 201

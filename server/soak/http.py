@@ -30,7 +30,8 @@ RETRY_DELAY_S = (0.05, 0.5)  # first and longest wait between tries while the se
 
 # Refusals a studio session meets in normal use (a job already running, too many queued, a full
 # disk, a value out of range, a state conflict): counted by kind, not failures.
-EXPECTED_STATUSES = frozenset({409, 422, 429, 507})
+# 503: the database was busy past its timeout (server/disk.py), a refusal that stored nothing.
+EXPECTED_STATUSES = frozenset({409, 422, 429, 503, 507})
 
 
 class Stopped(Exception):
